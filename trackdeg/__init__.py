@@ -1,0 +1,26 @@
+"""trackdeg: energy dissipation in railway track under a moving wheel.
+
+A frequency-domain model of an infinite rail (Euler-Bernoulli or Timoshenko)
+on discrete periodic supports (railpad, rigid sleeper, ballast) loaded by a
+moving unsprung wheel mass, after Sadri & Steenbergen (2018), J. Sound Vib.
+419, 281-301. SI units throughout.
+"""
+
+from .energy import (EnergyBalance, ballast_dissipation, energy_balance, energy_per_unit_damping,
+                     load_work, pad_dissipation)
+from .moving import DEFAULT_NUMERICS, ConvergenceWarning, Numerics, Solution, check_speed, solve
+from .parameters import (NOMINAL_TRACK, NOMINAL_WHEEL, RAIL_PROFILES, TABLE1, UNITS, Track, Wheel,
+                         hertz_stiffness, parameters_dict, rail_profile, with_parameters)
+from .rail import beam_operator, critical_speed, greens_function
+from .receptance import (first_resonance, pinned_pinned_closed_form, pinned_pinned_frequency,
+                         receptance)
+from .stiffness import dynamic_stiffness, dynamic_stiffness_variation, static_deflection, static_stiffness
+from .supports import sleeper_transfer, support_stiffness
+from .sweep import LEVELS, design_variants, evaluate, one_at_a_time, parameter_grid, speed_sweep
+
+try:
+    from importlib.metadata import version as _version
+
+    __version__ = _version("trackdeg")
+except Exception:  # not installed
+    __version__ = "unknown"

@@ -1,0 +1,102 @@
+"""Energy dissipated per wheel passage (paper Section 2.2.1, eqs 42-43).
+
+With xi = omega/v and q(xi) = v w_b(0, omega) (see :mod:`trackdeg.moving`), the
+sleeper velocity at x = 0 is v_s(omega) = j xi H_s(omega) q(xi), eq (42), and
+Parseval's theorem turns eq (43) into
+
+    E_b / c_b = int v_s(t)^2 dt = (v / pi) int_0^inf xi^2 |H_s|^2 |q|^2 d(xi)   [m^2/s].
+
+By the periodicity of the steady state this is also the energy dissipated in
+all supports in one sleeper-passing period (NOTES.md on eq 43).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .moving import Solution
+from .supports import sleeper_transfer
+
+
+def _integral(solution: Solution, transfer, weights=None):
+    w = solution.weights if weights is None else weights
+    xi = solution.xi
+    integrand = xi**2 * np.abs(transfer * solution.support_deflection) ** 2
+    return solution.speed / np.pi * float(w @ integrand)
+
+
+def energy_per_unit_damping(solution: Solution) -> float:
+    """Ballast dissipation per wheel passage per unit ballast damping E_b/c_b, m^2/s.
+
+    The paper's "unit damping" indicator (Figs 5-12, Table 2 x 1e4): the dynamics
+    are solved with the track's c_b and the dissipated energy is divided by c_b.
+    """
+    h = sleeper_transfer(solution.track, solution.speed * solution.xi)
+    return _integral(solution, h)
+
+
+def ballast_dissipation(solution: Solution) -> float:
+    """Energy dissipated in the ballast damper of one support per passage, J (eq 43)."""
+    return solution.track.ballast_damping * energy_per_unit_damping(solution)
+
+
+def pad_dissipation(solution: Solution) -> float:
+    """Energy dissipated in the railpad damper of one support per passage, J.
+
+    c_p int (w_b'(0,t) - w_s'(0,t))^2 dt, the pad's relative velocity being
+    j omega (1 - H_s) w_b(0, omega).
+    """
+    h = sleeper_transfer(solution.track, solution.speed * solution.xi)
+    return solution.track.pad_damping * _integral(solution, 1 - h)
+
+
+def load_work(solution: Solution) -> float:
+    """Work done on the track by the moving contact force in one period, J.
+
+    The vertical work of the wheel over a period vanishes (its motion is
+    periodic), so the power fed into the track is that of the horizontal
+    drag, P = -v F_c(t) dw_b/dx at x = vt. Its mean over a period times l_s/v:
+
+        W = -l_s sum_m conj(F_m) D_m,   D_m = (1/2 pi) int sum_n j k_m Theta_mn F_n d(xi),
+
+    with k_m = 2 pi m / l_s - xi; (Theta F)_m = a_m (F_m - g q) by Sherman-Morrison.
+    In the steady state W equals the pad plus ballast dissipation per passage.
+    """
+    s = solution
+    tr = s.track
+    zone = 2 * np.pi / tr.sleeper_spacing
+    m = s.harmonic_index
+    k = m * zone - s.xi[:, None]
+    from .rail import beam_operator
+    from .supports import support_stiffness
+
+    omega = s.speed * s.xi
+    a = 1 / beam_operator(tr, s.beam, k, omega[:, None])
+    g = support_stiffness(tr, omega) / tr.sleeper_spacing
+    f = s.contact_force
+    theta_f = a * (f - (g * s.support_deflection)[:, None])
+    integrand = (np.conj(f) * 1j * k * theta_f).sum(axis=1)
+    mean_power_per_v = 2 * (s.weights @ integrand).real / (2 * np.pi)
+    return float(-tr.sleeper_spacing * mean_power_per_v)
+
+
+@dataclass(frozen=True)
+class EnergyBalance:
+    """Energies per wheel passage (J): work in, pad and ballast dissipation."""
+
+    work: float
+    pad: float
+    ballast: float
+
+    @property
+    def relative_residual(self) -> float:
+        """(work - pad - ballast) / work."""
+        return (self.work - self.pad - self.ballast) / self.work if self.work else 0.0
+
+
+def energy_balance(solution: Solution) -> EnergyBalance:
+    """Work of the moving load against pad and ballast dissipation per passage."""
+    return EnergyBalance(load_work(solution), pad_dissipation(solution),
+                         ballast_dissipation(solution))

@@ -1,0 +1,380 @@
+"""The moving wheel on the periodically supported rail (paper Section 2.1).
+
+The contact force is periodic with the sleeper-passing period l_s/v, eq (9):
+F_c(t) = sum_m F_m exp(j m Omega t), Omega = 2 pi v / l_s. For each frequency the
+rail response is a Floquet series of 2N+1 spatial harmonics, eq (12), whose
+coefficients solve CO W = F / v, eq (29), with CO = diag(Lambda_m) + G/l_s 1 1^T
+(eq 30). That matrix is diagonal plus rank one, so its inverse is written with
+the Sherman-Morrison formula:
+
+    Theta = diag(a) - s a a^T,   a_m = 1/Lambda_m,   s = g / (1 + g sum(a)),   g = G/l_s.
+
+The frequency integral of Theta, eq (34), is taken over xi = omega/v (rad/m),
+i.e. theta(0)/v = (1/2 pi) int Theta d(xi), which is finite at v = 0 (the
+quasi-static limit). Signs: displacement and force positive downward, F_0 = +Q
+(the paper writes F_0 = -Q with upward positive).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.special import polygamma
+
+from .parameters import NOMINAL_WHEEL, Track, Wheel
+from .rail import beam_operator, check_beam, critical_speed
+from .supports import sleeper_transfer, support_stiffness
+
+SPEED_UNIT_WARNING = 120.0
+"""Speeds above this (m/s, 432 km/h) warn that ``speed`` is in m/s, not km/h."""
+
+# Gauss-Kronrod 7/15 nodes and weights on [-1, 1] (QUADPACK qk15).
+_XK = np.array([0.991455371120812639206854697526329, 0.949107912342758524526189684047851,
+                0.864864423359769072789712788640926, 0.741531185599394439863864773280788,
+                0.586087235467691130294144845693013, 0.405845151377397166906606412076961,
+                0.207784955007898467600689403773245, 0.0])
+_WK = np.array([0.022935322010529224963732008058970, 0.063092092629978553290700663189204,
+                0.104790010322250183839876322541518, 0.140653259715525918745189590510238,
+                0.169004726639267902826583426598550, 0.190350578064785409913256402421014,
+                0.204432940075298892414161999234649, 0.209482141084727828012999174891714])
+_WG = np.array([0.0, 0.129484966168869693270611432679082, 0.0, 0.279705391489276667901467771423780,
+                0.0, 0.381830050505118944950369775488975, 0.0, 0.417959183673469387755102040816327])
+KRONROD_NODES = np.concatenate([-_XK[:-1], _XK[::-1]])
+KRONROD_WEIGHTS = np.concatenate([_WK[:-1], _WK[::-1]])
+GAUSS_WEIGHTS = np.concatenate([_WG[:-1], _WG[::-1]])
+
+
+class ConvergenceWarning(UserWarning):
+    """A truncation parameter is too small for the requested tolerance."""
+
+
+@dataclass(frozen=True)
+class Numerics:
+    """Truncations of the frequency-domain solution, each shown converged in the book.
+
+    Parameters
+    ----------
+    harmonics : int or None
+        N_t: the contact force keeps 2 N_t + 1 harmonics m = -N_t..N_t of the
+        sleeper-passing frequency (eqs 9, 36-41). ``None`` (default) derives it
+        from the physics: enough harmonics to reach ``max_frequency``,
+        N_t = max(min_harmonics, ceil(max_frequency l_s / v)).
+    min_harmonics : int
+        Lower bound of the derived N_t.
+    max_frequency : float
+        Highest frequency, Hz, that the contact-force harmonics must cover.
+    extra_zones : int
+        The Floquet sum in CO (eq 30) is kept exactly for
+        |m| <= N_t + extra_zones + 1 and its remainder is summed in closed form
+        (the large-wavenumber limit 1/(kAG k^2), a trigamma series); the
+        quadrature over xi = omega/v is panelled up to (N_t + extra_zones) 2 pi / l_s,
+        beyond which a mapped panel xi = Xi/t takes the rest to infinity.
+    panels_per_zone : int
+        Gauss-Kronrod (7/15) panels per Brillouin zone 2 pi / l_s.
+    tail_panels : int
+        Panels of the mapped tail.
+    tolerance : float
+        Relative accuracy the defaults are shown to reach; a larger error
+        estimate raises a :class:`ConvergenceWarning` naming what to increase.
+    """
+
+    harmonics: int | None = None
+    min_harmonics: int = 8
+    max_frequency: float = 600.0
+    extra_zones: int = 3
+    panels_per_zone: int = 3
+    tail_panels: int = 4
+    tolerance: float = 1e-3
+
+    def __post_init__(self):
+        names = ["min_harmonics", "extra_zones", "panels_per_zone", "tail_panels"]
+        if self.harmonics is not None:
+            names.append("harmonics")
+        for name in names:
+            value = getattr(self, name)
+            if not isinstance(value, (int, np.integer)) or value < 1:
+                raise ValueError(f"{name} = {value!r} must be an integer >= 1")
+        if not (math.isfinite(self.max_frequency) and self.max_frequency > 0):
+            raise ValueError(f"max_frequency = {self.max_frequency!r} Hz must be > 0 Hz")
+        if not 0 < self.tolerance < 1:
+            raise ValueError(f"tolerance = {self.tolerance!r} must be in (0, 1)")
+
+    def harmonics_for(self, speed: float, sleeper_spacing: float) -> int:
+        """N_t used at ``speed`` (m/s) on sleepers ``sleeper_spacing`` (m) apart."""
+        if self.harmonics is not None:
+            return self.harmonics
+        if speed == 0:
+            return self.min_harmonics
+        return max(self.min_harmonics, math.ceil(self.max_frequency * sleeper_spacing / speed))
+
+    def doubled(self) -> "Numerics":
+        """Every truncation doubled (for convergence checks)."""
+        return dataclasses.replace(
+            self, harmonics=None if self.harmonics is None else 2 * self.harmonics,
+            min_harmonics=2 * self.min_harmonics, max_frequency=2 * self.max_frequency,
+            extra_zones=2 * self.extra_zones, panels_per_zone=2 * self.panels_per_zone,
+            tail_panels=2 * self.tail_panels)
+
+
+DEFAULT_NUMERICS = Numerics()
+
+
+@functools.lru_cache(maxsize=64)
+def _grid(sleeper_spacing: float, harmonics: int, numerics: Numerics):
+    """Nodes xi >= 0 (rad/m) with their Kronrod and embedded Gauss weights."""
+    zone = 2 * np.pi / sleeper_spacing
+    xi_max = (harmonics + numerics.extra_zones) * zone
+    n_main = (harmonics + numerics.extra_zones) * numerics.panels_per_zone
+    edges = np.linspace(0.0, xi_max, n_main + 1)
+    half, mid = np.diff(edges)[:, None] / 2, (edges[:-1] + edges[1:])[:, None] / 2
+    xi = (mid + half * KRONROD_NODES).ravel()
+    wk = (half * KRONROD_WEIGHTS).ravel()
+    wg = (half * GAUSS_WEIGHTS).ravel()
+    # tail xi = xi_max / t, t in (0, 1]: d(xi) = xi_max / t^2 dt
+    t_edges = np.linspace(0.0, 1.0, numerics.tail_panels + 1)
+    th, tm = np.diff(t_edges)[:, None] / 2, (t_edges[:-1] + t_edges[1:])[:, None] / 2
+    t = (tm + th * KRONROD_NODES).ravel()
+    jac = xi_max / t**2
+    xi = np.concatenate([xi, xi_max / t])
+    wk = np.concatenate([wk, (th * KRONROD_WEIGHTS).ravel() * jac])
+    wg = np.concatenate([wg, (th * GAUSS_WEIGHTS).ravel() * jac])
+    for arr in (xi, wk, wg):
+        arr.flags.writeable = False
+    return xi, wk, wg
+
+
+def floquet_sum_tail(track: Track, beam: str, xi, first: int):
+    """Closed-form remainder of sum_m 1/Lambda_m over |m| >= ``first``, m/N.
+
+    For large |k_m| = |2 pi m / l_s - xi| the Timoshenko operator tends to
+    kAG k^2, so the remainder is (psi'(first - xi/z) + psi'(first + xi/z)) / (kAG z^2),
+    z = 2 pi / l_s, with error O(first^-3); for Euler-Bernoulli the remainder
+    is O(first^-3) itself and is neglected. Nodes xi >= (first - 1/2) z get 0.
+    """
+    if beam == "euler":
+        return np.zeros_like(xi)
+    z = 2 * np.pi / track.sleeper_spacing
+    r = xi / z
+    ok = r < first - 0.5
+    out = np.zeros_like(xi)
+    out[ok] = (polygamma(1, first - r[ok]) + polygamma(1, first + r[ok])) / (track.shear_stiffness * z**2)
+    return out
+
+
+def check_speed(track: Track, speed, beam: str = "timoshenko") -> float:
+    """Validate a train speed in m/s and return it as float.
+
+    Raises ValueError for a negative, non-finite or supercritical speed (at or
+    above :func:`trackdeg.rail.critical_speed`); warns above 120 m/s, where a
+    value in km/h is the likely slip.
+    """
+    try:
+        v = float(speed)
+    except (TypeError, ValueError):
+        raise ValueError(f"speed must be a number in m/s; got {speed!r}") from None
+    if not math.isfinite(v) or v < 0:
+        raise ValueError(f"speed = {speed!r} m/s is out of range: it must be finite and >= 0 m/s")
+    v_cr = critical_speed(track, beam)
+    if v >= v_cr:
+        raise ValueError(
+            f"speed = {v:g} m/s is at or above the critical speed of this track "
+            f"({v_cr:.1f} m/s = {3.6 * v_cr:.0f} km/h); valid range: 0 <= speed < {v_cr:.1f} m/s"
+        )
+    if v > SPEED_UNIT_WARNING:
+        warnings.warn(
+            f"speed = {v:g} m/s ({3.6 * v:.0f} km/h) is very high: `speed` is in m/s, "
+            "not km/h", UserWarning, stacklevel=3)
+    return v
+
+
+@dataclass(frozen=True)
+class Solution:
+    """Steady-state periodic solution of the moving wheel on the track.
+
+    Attributes
+    ----------
+    track, wheel, speed, beam, numerics
+        What was solved (speed in m/s).
+    harmonic_index : ndarray of int
+        m = -N_t..N_t.
+    contact_force : ndarray of complex
+        Fourier coefficients F_m of the contact force, N (eq 9); F_0 = Q.
+    rail_deflection : ndarray of complex
+        Coefficients u_m of the rail deflection at the contact point, m (eq 33 at x = vt).
+    flexibility : ndarray of complex, (2N+1, 2N+1)
+        theta(0)/v = (1/2 pi) int Theta d(omega/v), m/N (eq 34).
+    xi, weights : ndarray
+        Quadrature nodes over omega/v (rad/m, >= 0) and Kronrod weights.
+    support_deflection : ndarray of complex
+        v * w_b(0, omega) / 1 at the nodes, i.e. (a . F)/(1 + g sum a), m^2 (eq 32 at x = 0).
+    error_estimates : dict
+        Relative error estimates of the ballast dissipation and the rail
+        deflection under the wheel: "quadrature" (Kronrod against the embedded
+        Gauss rule) and "harmonics" (the share of the ballast dissipation
+        carried by the contact-force harmonics 3 N_t / 4 < |m| <= N_t).
+    """
+
+    track: Track
+    wheel: Wheel
+    speed: float
+    beam: str
+    numerics: Numerics
+    harmonic_index: np.ndarray
+    contact_force: np.ndarray
+    rail_deflection: np.ndarray
+    flexibility: np.ndarray
+    xi: np.ndarray
+    weights: np.ndarray
+    support_deflection: np.ndarray
+    error_estimates: dict
+
+    @property
+    def period(self) -> float:
+        """Sleeper-passing period l_s / v, s (inf at v = 0)."""
+        return math.inf if self.speed == 0 else self.track.sleeper_spacing / self.speed
+
+    @property
+    def passing_frequency(self) -> float:
+        """Sleeper-passing angular frequency Omega = 2 pi v / l_s, rad/s."""
+        return 2 * np.pi * self.speed / self.track.sleeper_spacing
+
+    def _series(self, coefficients, time):
+        t = np.asarray(time, dtype=float)
+        phase = np.exp(1j * self.passing_frequency * np.multiply.outer(t, self.harmonic_index))
+        return (phase @ coefficients).real
+
+    def contact_force_history(self, time):
+        """Contact force F_c(t), N, at times ``time`` (s); t = 0 with the wheel above a sleeper."""
+        return self._series(self.contact_force, time)
+
+    def rail_deflection_history(self, time):
+        """Rail deflection under the wheel w_b(vt, t), m."""
+        return self._series(self.rail_deflection, time)
+
+    @property
+    def wheel_displacement(self):
+        """Fourier coefficients of the wheel displacement, m (eq 35)."""
+        return self.rail_deflection + self.contact_force / self.wheel.contact_stiffness
+
+    def wheel_displacement_history(self, time):
+        """Wheel displacement w_w(t), m."""
+        return self._series(self.wheel_displacement, time)
+
+    def sleeper_history(self, time, sleeper: int = 0, velocity: bool = False):
+        """Displacement (m) or velocity (m/s) of sleeper ``sleeper`` at times ``time``.
+
+        The wheel is above sleeper 0 (x = 0) at t = 0 and above sleeper i at
+        t = i l_s / v; by periodicity (eq 7) w_s,i(t) = w_s,0(t - i l_s / v).
+        """
+        t = np.asarray(time, dtype=float) - sleeper * self.period if self.speed else np.asarray(time, float)
+        omega = self.speed * self.xi
+        spec = sleeper_transfer(self.track, omega) * self.support_deflection * self.weights
+        if velocity:
+            spec = 1j * omega * spec
+        if self.speed == 0:
+            return np.full(t.shape, 0.0 if velocity else (spec.sum().real / np.pi))
+        return (np.exp(1j * np.multiply.outer(t, omega)) @ spec).real / np.pi
+
+
+def _theta(a, s, weights):
+    """(1/2 pi) int Theta d(xi) over xi in R, Theta = diag(a) - s a a^T.
+
+    From nodes xi >= 0, folded by reality: Theta_mn(-xi) = conj(Theta_-m,-n(xi)).
+    """
+    half = np.diag(weights @ a) - (a * (weights * s)[:, None]).T @ a
+    return (half + half[::-1, ::-1].conj()) / (2 * np.pi)
+
+
+def _contact_force(theta, wheel: Wheel, omega_pass: float, m):
+    """Solve eqs (36)-(41) for F_m, m != 0, with F_0 = Q; return all F_m."""
+    f = np.zeros(m.size, dtype=complex)
+    f[m == 0] = wheel.wheel_load
+    if omega_pass == 0:
+        return f
+    dyn = m != 0
+    diag = 1 / wheel.contact_stiffness - 1 / (wheel.wheel_mass * (m[dyn] * omega_pass) ** 2)
+    phi = theta[np.ix_(dyn, dyn)] + np.diag(diag)
+    f[dyn] = np.linalg.solve(phi, -theta[dyn][:, ~dyn][:, 0] * wheel.wheel_load)
+    return f
+
+
+def solve(track: Track, wheel: Wheel = NOMINAL_WHEEL, speed: float = 0.0, *,
+          beam: str = "timoshenko", numerics: Numerics = DEFAULT_NUMERICS,
+          warn: bool = True) -> Solution:
+    """Solve the moving wheel on the discretely supported rail (eqs 9-41).
+
+    Parameters
+    ----------
+    track : Track
+    wheel : Wheel
+    speed : float
+        Train speed v, m/s, 0 <= v < critical speed. v = 0 is the static limit.
+    beam : {"timoshenko", "euler"}
+    numerics : Numerics
+        Truncations; the defaults are converged to 1e-3 (see the book).
+    warn : bool
+        Emit a :class:`ConvergenceWarning` when an error estimate exceeds
+        ``numerics.tolerance``.
+
+    Returns
+    -------
+    Solution
+    """
+    beam = check_beam(beam)
+    v = check_speed(track, speed, beam)
+    n = numerics.harmonics_for(v, track.sleeper_spacing)
+    m = np.arange(-n, n + 1)
+    xi, wk, wg = _grid(track.sleeper_spacing, n, numerics)
+    omega = v * xi
+    zone = 2 * np.pi / track.sleeper_spacing
+    n_sum = n + numerics.extra_zones + 1
+    m_sum = np.arange(-n_sum, n_sum + 1)
+    a_all = 1 / beam_operator(track, beam, m_sum * zone - xi[:, None], omega[:, None])
+    a = a_all[:, n_sum - n:n_sum + n + 1]
+    floquet_sum = a_all.sum(axis=1) + floquet_sum_tail(track, beam, xi, n_sum + 1)
+    g = support_stiffness(track, omega) / track.sleeper_spacing
+    h = sleeper_transfer(track, omega)
+    denominator = 1 + g * floquet_sum
+
+    def core(a, m, weights):
+        theta = _theta(a, g / denominator, weights)
+        force = _contact_force(theta, wheel, v * zone, m)
+        q = (a @ force) / denominator
+        dissipation = float(weights @ (xi**2 * np.abs(h * q) ** 2))
+        return theta, force, q, theta @ force, dissipation
+
+    theta, force, q, deflection, diss = core(a, m, wk)
+    estimates = {}
+    if v > 0:
+        _, _, _, defl_g, diss_g = core(a, m, wg)
+        kept = np.where(np.abs(m) <= (3 * n) // 4, force, 0)
+        diss_h = float(wk @ (xi**2 * np.abs(h * (a @ kept) / denominator) ** 2))
+        scale = np.abs(deflection).max()
+        estimates["quadrature"] = max(abs(diss_g - diss) / diss,
+                                      float(np.abs(defl_g - deflection).max() / scale))
+        estimates["harmonics"] = abs(diss_h - diss) / diss
+    sol = Solution(track, wheel, v, beam, numerics, m, force, deflection, theta,
+                   xi, wk, q, estimates)
+    if warn:
+        check_convergence(sol)
+    return sol
+
+
+_ADVICE = {"quadrature": "panels_per_zone", "harmonics": "harmonics"}
+
+
+def check_convergence(solution: Solution, extra: dict | None = None) -> None:
+    """Warn (ConvergenceWarning) for every error estimate above the tolerance."""
+    estimates = {**solution.error_estimates, **(extra or {})}
+    tol = solution.numerics.tolerance
+    for key, value in estimates.items():
+        if value > tol:
+            warnings.warn(
+                f"{key} error estimate {value:.1e} exceeds tolerance {tol:g} at speed "
+                f"{solution.speed:g} m/s: raise Numerics.{_ADVICE.get(key, key)}",
+                ConvergenceWarning, stacklevel=3)

@@ -1,0 +1,141 @@
+"""Receptance of the track and of the coupled wheel/track (paper Section 3.1, Appendix A)."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from .parameters import Track, Wheel
+from .rail import check_beam, greens_function
+from .supports import support_stiffness
+
+DEFAULT_SLEEPERS = 160
+"""Sleepers kept in eq (A.6); the receptance changes by < 1e-3 when doubled (tests)."""
+
+POSITIONS = {"sleeper": 0.0, "midspan": 0.5}
+
+
+def _offset(position) -> float:
+    if isinstance(position, str):
+        if position not in POSITIONS:
+            raise ValueError(f"position = {position!r}; valid: {sorted(POSITIONS)} or a number in [0, 1)")
+        return POSITIONS[position]
+    return float(position)
+
+
+def wheel_stiffness(wheel: Wheel, omega):
+    """Dynamic stiffness the wheel adds to the rail through the contact spring, N/m (eq A.8).
+
+    Z_w = k_H m_w omega^2 / (k_H - m_w omega^2); it enters eq (A.6) with a plus sign.
+    """
+    w2 = np.square(omega)
+    kh, mw = wheel.contact_stiffness, wheel.wheel_mass
+    return kh * mw * w2 / (kh - mw * w2)
+
+
+def receptance(track: Track, frequency, position="midspan", *, wheel: Wheel | None = None,
+               beam: str = "timoshenko", sleepers: int = DEFAULT_SLEEPERS):
+    """Rail receptance at the excitation point, m/N (eq A.6).
+
+    A harmonic point force at x = 0 on the rail, with sleepers at
+    x = (i + offset) l_s; the wheel (if given) stands on the rail at x = 0.
+    The sleeper reactions -Z_s w(x_i) and the wheel force +Z_w w(0) are
+    superposed with the free-rail Green's function (eqs A.1-A.8), and the
+    N_s + 2 unknown displacements are solved for at each frequency.
+
+    Parameters
+    ----------
+    frequency : array_like
+        Frequency, Hz, > 0.
+    position : {"sleeper", "midspan"} or float
+        Excitation point: above a sleeper, at midspan, or a fraction of l_s.
+    wheel : Wheel, optional
+        Couple a stationary wheel mass through the contact spring.
+    sleepers : int
+        Number of sleepers N_s kept.
+
+    Returns
+    -------
+    ndarray of complex
+    """
+    beam = check_beam(beam)
+    f = np.atleast_1d(np.asarray(frequency, dtype=float))
+    if np.any(~np.isfinite(f)) or np.any(f <= 0):
+        raise ValueError("frequency must be finite and > 0 Hz")
+    omega = 2 * np.pi * f
+    half = sleepers // 2
+    xs = (np.arange(-half, half + 1) + _offset(position)) * track.sleeper_spacing
+    n = xs.size
+    dist = np.abs(xs[:, None] - xs[None, :])
+    out = np.empty(f.size, dtype=complex)
+    for i, w in enumerate(omega):
+        gss = greens_function(track, beam, dist, w)
+        gs0 = greens_function(track, beam, xs, w)
+        g00 = greens_function(track, beam, 0.0, w)
+        zs = support_stiffness(track, w)
+        zw = 0.0 if wheel is None else wheel_stiffness(wheel, w)
+        mat = np.empty((n + 1, n + 1), dtype=complex)
+        mat[:n, :n] = np.eye(n) + zs * gss
+        mat[:n, n] = -zw * gs0
+        mat[n, :n] = zs * gs0
+        mat[n, n] = 1 - zw * g00
+        rhs = np.concatenate([gs0, [g00]])
+        out[i] = np.linalg.solve(mat, rhs)[n]
+    return out if np.ndim(frequency) else out[0]
+
+
+def pinned_pinned_frequency(track: Track, *, beam: str = "timoshenko", wheel: Wheel | None = None,
+                            bracket=(700.0, 1300.0), sleepers: int = DEFAULT_SLEEPERS) -> float:
+    """Frequency of the pinned-pinned peak of the midspan receptance, Hz.
+
+    The largest |receptance| at midspan within ``bracket`` (Hz), located on a
+    5 Hz grid and refined by a bounded scalar search.
+    """
+    grid = np.arange(bracket[0], bracket[1], 5.0)
+    mag = np.abs(receptance(track, grid, "midspan", wheel=wheel, beam=beam, sleepers=sleepers))
+    i = int(np.argmax(mag))
+    lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
+    res = minimize_scalar(
+        lambda x: -abs(receptance(track, x, "midspan", wheel=wheel, beam=beam, sleepers=sleepers)),
+        bounds=(lo, hi), method="bounded", options={"xatol": 1e-3})
+    return float(res.x)
+
+
+def pinned_pinned_closed_form(track: Track, beam: str = "timoshenko") -> float:
+    """Pinned-pinned frequency of the free rail between rigid point supports, Hz.
+
+    The rail's bending wave of wavelength 2 l_s: Euler-Bernoulli
+    (pi / l_s)^2 sqrt(EI / rho A) / 2 pi; Timoshenko, the lower root of
+    Lambda(pi / l_s, omega) = 0.
+    """
+    k = np.pi / track.sleeper_spacing
+    ei, rho_a = track.bending_stiffness, track.mass_per_length
+    if check_beam(beam) == "euler":
+        return float(k**2 * np.sqrt(ei / rho_a) / (2 * np.pi))
+    kag, rho_i = track.shear_stiffness, track.rotary_inertia
+    c2 = rho_a * rho_i
+    c1 = -(kag * rho_i + rho_a * ei) * k**2 - rho_a * kag
+    c0 = kag * ei * k**4
+    mu = (-c1 - np.sqrt(c1**2 - 4 * c2 * c0)) / (2 * c2)
+    return float(np.sqrt(mu) / (2 * np.pi))
+
+
+def first_resonance(track: Track, *, wheel: Wheel | None = None, position="sleeper",
+                    beam: str = "timoshenko", bracket=(5.0, 500.0),
+                    sleepers: int = DEFAULT_SLEEPERS) -> float:
+    """Frequency of the lowest peak of |receptance| in ``bracket`` (Hz), Hz.
+
+    With ``wheel`` this is the first wheel/track resonance that the paper links to
+    the dissipation peaks (Section 3.2): the sleeper-passing frequency v / l_s, or
+    a multiple of it, meets this frequency at the peak speeds.
+    """
+    grid = np.geomspace(bracket[0], bracket[1], 600)
+    mag = np.abs(receptance(track, grid, position, wheel=wheel, beam=beam, sleepers=sleepers))
+    peaks = np.flatnonzero((mag[1:-1] > mag[:-2]) & (mag[1:-1] >= mag[2:])) + 1
+    if peaks.size == 0:
+        raise ValueError(f"no receptance peak within {bracket} Hz")
+    i = peaks[0]
+    res = minimize_scalar(
+        lambda x: -abs(receptance(track, x, position, wheel=wheel, beam=beam, sleepers=sleepers)),
+        bounds=(grid[i - 1], grid[i + 1]), method="bounded", options={"xatol": 1e-3})
+    return float(res.x)

@@ -1,0 +1,31 @@
+"""The discrete support: railpad, rigid sleeper, ballast (Kelvin-Voigt each)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .parameters import Track
+
+
+def _parts(track: Track, omega):
+    w = np.asarray(omega)
+    pad = track.pad_stiffness + 1j * w * track.pad_damping
+    ballast = track.ballast_stiffness + 1j * w * track.ballast_damping
+    sleeper = -(w**2) * track.sleeper_mass
+    return pad, ballast, sleeper
+
+
+def support_stiffness(track: Track, omega):
+    """Dynamic stiffness of one support seen by the rail, N/m (eq 22, eq A.7).
+
+    G(omega) = (k_p + j omega c_p)(-omega^2 M_s + j omega c_b + k_b)
+               / (-omega^2 M_s + j omega (c_p + c_b) + k_p + k_b).
+    """
+    pad, ballast, sleeper = _parts(track, omega)
+    return pad * (sleeper + ballast) / (sleeper + pad + ballast)
+
+
+def sleeper_transfer(track: Track, omega):
+    """Sleeper displacement per rail displacement at the support, 1 (eq 19)."""
+    pad, ballast, sleeper = _parts(track, omega)
+    return pad / (sleeper + pad + ballast)
