@@ -63,9 +63,10 @@ class Numerics:
         N_t: the contact force keeps 2 N_t + 1 harmonics m = -N_t..N_t of the
         sleeper-passing frequency (eqs 9, 36-41). ``None`` (default) derives it
         from the physics: enough harmonics to reach ``max_frequency``,
-        N_t = max(min_harmonics, ceil(max_frequency l_s / v)).
-    min_harmonics : int
-        Lower bound of the derived N_t.
+        N_t = clip(ceil(max_frequency l_s / v), min_harmonics, max_harmonics).
+    min_harmonics, max_harmonics : int
+        Bounds of the derived N_t. The upper bound keeps very low speeds cheap;
+        there the error estimate says when it is reached.
     max_frequency : float
         Highest frequency, Hz, that the contact-force harmonics must cover.
     extra_zones : int
@@ -85,6 +86,7 @@ class Numerics:
 
     harmonics: int | None = None
     min_harmonics: int = 8
+    max_harmonics: int = 64
     max_frequency: float = 600.0
     extra_zones: int = 3
     panels_per_zone: int = 3
@@ -92,7 +94,7 @@ class Numerics:
     tolerance: float = 1e-3
 
     def __post_init__(self):
-        names = ["min_harmonics", "extra_zones", "panels_per_zone", "tail_panels"]
+        names = ["min_harmonics", "max_harmonics", "extra_zones", "panels_per_zone", "tail_panels"]
         if self.harmonics is not None:
             names.append("harmonics")
         for name in names:
@@ -110,13 +112,15 @@ class Numerics:
             return self.harmonics
         if speed == 0:
             return self.min_harmonics
-        return max(self.min_harmonics, math.ceil(self.max_frequency * sleeper_spacing / speed))
+        wanted = math.ceil(self.max_frequency * sleeper_spacing / speed)
+        return min(max(self.min_harmonics, wanted), max(self.max_harmonics, self.min_harmonics))
 
     def doubled(self) -> "Numerics":
         """Every truncation doubled (for convergence checks)."""
         return dataclasses.replace(
             self, harmonics=None if self.harmonics is None else 2 * self.harmonics,
-            min_harmonics=2 * self.min_harmonics, max_frequency=2 * self.max_frequency,
+            min_harmonics=2 * self.min_harmonics, max_harmonics=2 * self.max_harmonics,
+            max_frequency=2 * self.max_frequency,
             extra_zones=2 * self.extra_zones, panels_per_zone=2 * self.panels_per_zone,
             tail_panels=2 * self.tail_panels)
 
@@ -365,7 +369,7 @@ def solve(track: Track, wheel: Wheel = NOMINAL_WHEEL, speed: float = 0.0, *,
     return sol
 
 
-_ADVICE = {"quadrature": "panels_per_zone", "harmonics": "harmonics"}
+_ADVICE = {"quadrature": "panels_per_zone", "harmonics": "max_frequency (or max_harmonics)"}
 
 
 def check_convergence(solution: Solution, extra: dict | None = None) -> None:

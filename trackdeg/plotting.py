@@ -1,0 +1,77 @@
+"""One figure style for the whole book, and the model schematic (Fig 1)."""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib import patches
+
+LEVEL_STYLE = {"lower": dict(color="#1f77b4", ls="--"), "nominal": dict(color="k", ls="-"),
+               "upper": dict(color="#d62728", ls="-.")}
+STYLE = {"figure.figsize": (7.0, 4.2), "figure.dpi": 110, "axes.grid": True, "grid.alpha": 0.3,
+         "axes.spines.top": False, "axes.spines.right": False, "legend.frameon": False,
+         "font.size": 10, "savefig.bbox": "tight"}
+ENERGY_LABEL = r"$E_\mathrm{b}/c_\mathrm{b}$ per passage ($10^{-4}$ m$^2$/s)"
+SPEED_LABEL = "train speed (km/h)"
+
+
+def use_style() -> None:
+    """Apply the book's matplotlib style."""
+    plt.rcParams.update(STYLE)
+
+
+def plot_levels(ax, ds, parameter, variable="energy_per_unit_damping", scale=1e4, fmt="{:g}", unit=""):
+    """Plot ``variable`` against speed for the lower/nominal/upper levels of ``parameter``."""
+    sub = ds.sel(parameter=parameter)
+    for level in sub.level.values:
+        value = float(sub.value.sel(level=level))
+        ax.plot(sub.speed_kmh, sub[variable].sel(level=level) * scale,
+                label=f"{level}: {fmt.format(value)} {unit}".strip(), **LEVEL_STYLE[str(level)])
+    ax.set_xlabel(SPEED_LABEL)
+    ax.legend()
+    return ax
+
+
+def draw_schematic(ax=None, sleepers=5):
+    """Draw the model of Fig 1: rail on pads, sleepers, ballast; the moving wheel."""
+    ax = ax or plt.gca()
+    ax.set_aspect("equal")
+    ax.axis("off")
+    x = np.arange(sleepers) * 1.0
+    ax.add_patch(patches.Rectangle((-0.6, 1.9), sleepers + 0.2, 0.12, color="0.3"))
+    ax.text(sleepers - 0.35, 2.1, "rail: EI, ρA, κGA", ha="right", va="bottom")
+    for xi in x:
+        _spring_damper(ax, xi, 1.4, 1.9)
+        ax.add_patch(patches.Rectangle((xi - 0.25, 1.1), 0.5, 0.3, color="#8c6d46"))
+        _spring_damper(ax, xi, 0.45, 1.1)
+        ax.plot([xi - 0.3, xi + 0.3], [0.45, 0.45], color="k", lw=1)
+        ax.fill_between([xi - 0.3, xi + 0.3], 0.35, 0.45, color="0.8", hatch="///")
+    ax.text(x[-1] + 0.35, 1.65, r"pad $k_p, c_p$", va="center")
+    ax.text(x[-1] + 0.35, 1.25, r"sleeper $M_s$", va="center")
+    ax.text(x[-1] + 0.35, 0.75, r"ballast $k_b, c_b$", va="center")
+    xw = 1.5
+    ax.add_patch(patches.Circle((xw, 2.95), 0.35, color="#555"))
+    ax.text(xw + 0.45, 3.05, r"wheel $m_w$, load $Q$", va="center")
+    _spring(ax, xw, 2.02, 2.6)
+    ax.text(xw + 0.12, 2.3, r"$k_H$", va="center")
+    ax.annotate("", xy=(xw + 1.2, 3.5), xytext=(xw, 3.5), arrowprops=dict(arrowstyle="->"))
+    ax.text(xw + 0.6, 3.58, "$v$", ha="center")
+    ax.annotate("", xy=(x[1], 0.15), xytext=(x[2], 0.15), arrowprops=dict(arrowstyle="<->"))
+    ax.text((x[1] + x[2]) / 2, 0.0, "$l_s$", ha="center", va="top")
+    ax.set_xlim(-0.8, sleepers + 1.6)
+    ax.set_ylim(-0.2, 3.8)
+    return ax
+
+
+def _spring(ax, x, y0, y1, width=0.08, turns=5):
+    y = np.linspace(y0, y1, 4 * turns + 1)
+    xs = x + width * np.array([0, *np.tile([1, 0, -1, 0], turns)])[: y.size]
+    ax.plot(xs, y, color="k", lw=1)
+
+
+def _spring_damper(ax, x, y0, y1):
+    _spring(ax, x - 0.1, y0, y1)
+    ym = (y0 + y1) / 2
+    ax.plot([x + 0.1, x + 0.1], [y0, ym - 0.06], color="k", lw=1)
+    ax.plot([x + 0.1, x + 0.1], [ym + 0.02, y1], color="k", lw=1)
+    ax.add_patch(patches.Rectangle((x + 0.04, ym - 0.08), 0.12, 0.14, fill=False, lw=1))
