@@ -345,28 +345,38 @@ def solve(track: Track, wheel: Wheel = NOMINAL_WHEEL, speed: float = 0.0, *,
     h = sleeper_transfer(track, omega)
     denominator = 1 + g * floquet_sum
 
-    def core(a, m, weights):
-        theta = _theta(a, g / denominator, weights)
-        force = _contact_force(theta, wheel, v * zone, m)
-        q = (a @ force) / denominator
-        dissipation = float(weights @ (xi**2 * np.abs(h * q) ** 2))
-        return theta, force, q, theta @ force, dissipation
-
-    theta, force, q, deflection, diss = core(a, m, wk)
+    theta = _theta(a, g / denominator, wk)
+    force = _contact_force(theta, wheel, v * zone, m)
+    q = (a @ force) / denominator
+    deflection = theta @ force
     estimates = {}
     if v > 0:
-        _, _, _, defl_g, diss_g = core(a, m, wg)
-        kept = np.where(np.abs(m) <= (3 * n) // 4, force, 0)
-        diss_h = float(wk @ (xi**2 * np.abs(h * (a @ kept) / denominator) ** 2))
-        scale = np.abs(deflection).max()
-        estimates["quadrature"] = max(abs(diss_g - diss) / diss,
-                                      float(np.abs(defl_g - deflection).max() / scale))
-        estimates["harmonics"] = abs(diss_h - diss) / diss
+        estimates = _error_estimates(a, force, q, g, h * q, xi, wk, wg, m)
     sol = Solution(track, wheel, v, beam, numerics, m, force, deflection, theta,
                    xi, wk, q, estimates)
     if warn:
         check_convergence(sol)
     return sol
+
+
+def _error_estimates(a, force, q, g, sleeper, xi, wk, wg, m):
+    """Relative error estimates of the ballast dissipation and the rail deflection.
+
+    "quadrature": the 15-point Kronrod result against the embedded 7-point
+    Gauss one, both from the same nodes (an upper bound for the Kronrod error);
+    "harmonics": the share of the dissipation carried by the contact-force
+    harmonics 3 N_t/4 < |m| <= N_t.
+    """
+    theta_f = a * (force - (g * q)[:, None])
+    defl = [(w @ theta_f + (w @ theta_f)[::-1].conj()) / (2 * np.pi) for w in (wk, wg)]
+    density = xi**2 * np.abs(sleeper) ** 2
+    diss_k, diss_g = wk @ density, wg @ density
+    kept = np.where(np.abs(m) <= (3 * (m.size // 2)) // 4, force, 0)
+    share = (a @ kept) / (a @ force)
+    diss_h = wk @ (density * np.abs(share) ** 2)
+    scale = np.abs(defl[0]).max()
+    return {"quadrature": float(max(abs(diss_g - diss_k) / diss_k, np.abs(defl[1] - defl[0]).max() / scale)),
+            "harmonics": float(abs(diss_h - diss_k) / diss_k)}
 
 
 _ADVICE = {"quadrature": "panels_per_zone", "harmonics": "max_frequency (or max_harmonics)"}

@@ -224,6 +224,20 @@ def with_parameters(track: Track, wheel: Wheel, **values) -> tuple[Track, Wheel]
     return dataclasses.replace(track, **t), dataclasses.replace(wheel, **w)
 
 
+def track_and_wheel(namespace: dict, track: Track = NOMINAL_TRACK,
+                    wheel: Wheel = NOMINAL_WHEEL) -> tuple[Track, Wheel]:
+    """Track and wheel from the parameter names found in ``namespace``.
+
+    Every key of ``namespace`` that is a :class:`Track` or :class:`Wheel` field
+    replaces the value of ``track``/``wheel``; other keys are ignored. This is how
+    a chapter's ``parameters`` cell (one variable per physical parameter, SI
+    units) becomes validated objects: ``track, wheel = track_and_wheel(globals())``.
+    """
+    names = {f.name for f in dataclasses.fields(Track)} | {f.name for f in dataclasses.fields(Wheel)}
+    names.discard("name")
+    return with_parameters(track, wheel, **{k: v for k, v in namespace.items() if k in names})
+
+
 def parameters_dict(track: Track, wheel: Wheel) -> dict:
     """All parameters of ``track`` and ``wheel`` as a flat dict (SI units)."""
     out = dataclasses.asdict(track)
