@@ -1,0 +1,274 @@
+"""Tests of the built HTML book: offline assets and rendering in Chromium."""
+
+from __future__ import annotations
+
+import functools
+import http.server
+import os
+import re
+import subprocess
+import tempfile
+import threading
+from html.parser import HTMLParser
+from pathlib import Path
+from urllib.parse import unquote, urljoin, urlparse
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+HTML = ROOT / "_build" / "html"
+SCREENSHOTS = ROOT / "_build" / "screenshots"
+CHROMIUM = Path("/usr/bin/chromium")
+EXTERNAL = re.compile(r"^\s*(?:[a-z][a-z0-9+.-]*:)?//", re.I)
+ASSET_RELS = {"stylesheet", "preload", "prefetch", "preconnect", "dns-prefetch",
+              "modulepreload", "icon", "shortcut", "apple-touch-icon", "manifest"}
+
+
+class _Tags(HTMLParser):
+    """Collect tags with their attributes and inline style text."""
+
+    def __init__(self):
+        super().__init__(convert_charrefs=True)
+        self.tags: list[tuple[str, dict]] = []
+        self.styles: list[str] = []
+        self._in_style = False
+
+    def handle_starttag(self, tag, attrs):
+        self.tags.append((tag, {k: (v or "") for k, v in attrs}))
+        self._in_style = tag == "style"
+
+    def handle_endtag(self, tag):
+        if tag == "style":
+            self._in_style = False
+
+    def handle_data(self, data):
+        if self._in_style:
+            self.styles.append(data)
+
+
+def _parse(text: str) -> _Tags:
+    parser = _Tags()
+    parser.feed(text)
+    return parser
+
+
+def _external_assets(text: str) -> list[str]:
+    """Return external asset references of an HTML document.
+
+    Parameters
+    ----------
+    text : str
+        HTML source.
+
+    Returns
+    -------
+    list of str
+        Offending ``tag attr=value`` descriptions.
+    """
+    parsed = _parse(text)
+    bad = []
+    for tag, attrs in parsed.tags:
+        refs = []
+        if tag in {"script", "img", "iframe", "audio", "video", "source", "embed", "track"}:
+            refs += [attrs.get("src", ""), attrs.get("srcset", "")]
+        if tag == "link":
+            rels = set(attrs.get("rel", "").lower().split())
+            if rels & ASSET_RELS or attrs.get("as"):
+                refs.append(attrs.get("href", ""))
+        if tag == "object":
+            refs.append(attrs.get("data", ""))
+        refs += re.findall(r"url\(\s*['\"]?([^'\")]+)", attrs.get("style", ""))
+        bad += [f"<{tag}> {ref}" for ref in refs if ref and EXTERNAL.match(ref)]
+    for css in parsed.styles:
+        bad += [f"<style> {ref}" for ref in _css_external(css)]
+    return bad
+
+
+def _css_external(css: str) -> list[str]:
+    refs = re.findall(r"url\(\s*['\"]?([^'\")]+)", css)
+    refs += re.findall(r"@import\s+['\"]([^'\"]+)", css)
+    return [ref for ref in refs if EXTERNAL.match(ref)]
+
+
+def _toc_pages(driver) -> list[tuple[str, bool]]:
+    return [(c.docname, c.is_notebook) for c in driver.read_toc(ROOT / "_toc.yml")]
+
+
+@pytest.fixture(scope="module")
+def html_dir() -> Path:
+    if not (HTML / "index.html").is_file():
+        pytest.fail(f"built book missing: run `make book` first ({HTML.relative_to(ROOT)})")
+    return HTML
+
+
+def test_every_toc_page_is_built(html_dir, driver):
+    for docname, _ in _toc_pages(driver):
+        assert (html_dir / f"{docname}.html").is_file(), docname
+
+
+def test_no_page_references_external_assets(html_dir):
+    pages = sorted(html_dir.rglob("*.html"))
+    assert pages
+    offenders = {}
+    for page in pages:
+        bad = _external_assets(page.read_text(encoding="utf-8"))
+        if bad:
+            offenders[str(page.relative_to(html_dir))] = bad
+    assert offenders == {}
+
+
+def test_no_stylesheet_imports_external_fonts(html_dir):
+    offenders = {}
+    for css in sorted(html_dir.rglob("*.css")):
+        bad = _css_external(css.read_text(encoding="utf-8", errors="replace"))
+        if bad:
+            offenders[str(css.relative_to(html_dir))] = bad
+    assert offenders == {}
+
+
+def test_no_page_shows_error_output(html_dir, driver):
+    for docname, _ in _toc_pages(driver):
+        text = (html_dir / f"{docname}.html").read_text(encoding="utf-8")
+        assert "Traceback (most recent call last)" not in text, docname
+        assert not re.search(r'class="[^"]*\b(?:traceback|output error)\b', text), docname
+        assert '"ename"' not in text, docname
+
+
+def test_mathjax_is_served_locally(html_dir):
+    text = (html_dir / "book" / "model.html").read_text(encoding="utf-8")
+    scripts = [a.get("src", "") for t, a in _parse(text).tags if t == "script"]
+    mathjax = [s for s in scripts if "mathjax" in s.lower()]
+    assert mathjax, "no MathJax script on the model page"
+    for src in mathjax:
+        target = (html_dir / "book" / urlparse(src).path).resolve()
+        assert target.is_file(), src
+
+
+class _QuietHandler(http.server.SimpleHTTPRequestHandler):
+    """Static file handler that records requests instead of logging them."""
+
+    requests: list[tuple[str, int]]
+
+    def log_message(self, format, *args):
+        pass
+
+    def log_request(self, code="-", size="-"):
+        path = unquote(urlparse(self.path).path)
+        try:
+            status = int(code)
+        except (TypeError, ValueError):
+            status = 0
+        self.server.requests.append((path, status))
+
+
+@pytest.fixture(scope="module")
+def server(html_dir):
+    handler = functools.partial(_QuietHandler, directory=str(html_dir))
+    httpd = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    httpd.requests = []
+    thread = threading.Thread(target=httpd.serve_forever, daemon=True)
+    thread.start()
+    try:
+        yield httpd
+    finally:
+        httpd.shutdown()
+        httpd.server_close()
+
+
+@pytest.fixture(scope="module")
+def chromium() -> Path:
+    if not CHROMIUM.is_file():
+        if os.environ.get("CI"):
+            pytest.fail(f"{CHROMIUM} is missing; `make test` installs it with apt-get")
+        pytest.skip(f"{CHROMIUM} is missing (local run; CI fails here)")
+    return CHROMIUM
+
+
+def _chromium(chromium: Path, *args: str) -> subprocess.CompletedProcess:
+    with tempfile.TemporaryDirectory(prefix="trackdeg-chromium-") as profile:
+        cmd = [
+            str(chromium), "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+            "--no-first-run", "--disable-background-networking", "--disable-component-update",
+            "--disable-sync", "--disable-dev-shm-usage", "--hide-scrollbars",
+            f"--user-data-dir={profile}", "--virtual-time-budget=10000", *args,
+        ]
+        return subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+
+
+def _strip_code(dom: str) -> str:
+    for tag in ("script", "style", "pre", "code", "textarea", "mjx-assistive-mml"):
+        dom = re.sub(rf"<{tag}\b.*?</{tag}>", "", dom, flags=re.S | re.I)
+    return dom
+
+
+@pytest.fixture(scope="module")
+def rendered(server, chromium, driver):
+    SCREENSHOTS.mkdir(parents=True, exist_ok=True)
+    base = f"http://127.0.0.1:{server.server_address[1]}/"
+    pages = {}
+    for docname, is_notebook in _toc_pages(driver):
+        url = urljoin(base, f"{docname}.html")
+        server.requests.clear()
+        proc = _chromium(chromium, "--dump-dom", url)
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        requests = list(server.requests)
+        shot = SCREENSHOTS / f"{docname.replace('/', '_')}.png"
+        shot.unlink(missing_ok=True)
+        shot_proc = _chromium(chromium, f"--screenshot={shot}", "--window-size=1200,1600", url)
+        assert shot_proc.returncode == 0, shot_proc.stderr[-2000:]
+        pages[docname] = {
+            "url": url, "dom": proc.stdout, "requests": requests,
+            "notebook": is_notebook, "screenshot": shot,
+        }
+    return pages
+
+
+def test_chromium_typesets_math(rendered, html_dir):
+    typeset_pages = 0
+    for docname, page in rendered.items():
+        static = (html_dir / f"{docname}.html").read_text(encoding="utf-8")
+        math_nodes = len(re.findall(r'class="[^"]*\bmath\b', static))
+        dom = page["dom"]
+        containers = dom.count("<mjx-container")
+        if math_nodes:
+            typeset_pages += 1
+            assert containers >= math_nodes, f"{docname}: {containers} of {math_nodes} typeset"
+        text = _strip_code(dom)
+        for raw in ("$$", "\\[", "\\(", "\\begin{"):
+            assert raw not in text, f"{docname}: raw math {raw!r} left in the page"
+    assert typeset_pages >= 1
+
+
+def test_chromium_loads_notebook_figures(rendered):
+    for docname, page in rendered.items():
+        if not page["notebook"]:
+            continue
+        srcs = re.findall(r"<img\b[^>]*\bsrc=\"([^\"]+)\"", page["dom"])
+        srcs = [s for s in srcs if not s.startswith("data:") or len(s) > 100]
+        assert srcs, f"{docname}: no <img> on a notebook chapter"
+        loaded = {path for path, code in page["requests"] if code == 200}
+        page_url = page["url"]
+        fetched = [s for s in srcs if s.startswith("data:")
+                   or unquote(urlparse(urljoin(page_url, s)).path) in loaded]
+        assert fetched, f"{docname}: no figure was served to the browser ({srcs})"
+
+
+def test_chromium_requests_only_existing_local_assets(rendered):
+    for docname, page in rendered.items():
+        missing = [(p, c) for p, c in page["requests"] if c >= 400 and p != "/favicon.ico"]
+        assert missing == [], f"{docname}: {missing}"
+
+
+def test_chromium_page_shows_no_error_output(rendered):
+    for docname, page in rendered.items():
+        dom = page["dom"]
+        assert "Traceback (most recent call last)" not in dom, docname
+        assert not re.search(r'class="[^"]*\b(?:traceback|output error)\b', dom), docname
+        assert not re.search(r"\bename\b", _strip_code(dom)), docname
+
+
+def test_screenshots_are_taken(rendered):
+    for docname, page in rendered.items():
+        shot = page["screenshot"]
+        assert shot.is_file() and shot.stat().st_size > 10_000, docname
+        assert shot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", docname
