@@ -17,7 +17,7 @@ from .receptance import (first_resonance, pinned_pinned_closed_form, pinned_pinn
                          receptance)
 from .stiffness import dynamic_stiffness, dynamic_stiffness_variation, static_deflection, static_stiffness
 from .supports import sleeper_transfer, support_stiffness
-from .sweep import LEVELS, design_variants, evaluate, one_at_a_time, parameter_grid, speed_sweep
+from .parametric import LEVELS, design_variants, evaluate, one_at_a_time, parameter_grid, speed_sweep
 
 try:
     from importlib.metadata import version as _version

@@ -1,4 +1,4 @@
-"""Sweeps over speed and design parameters, returned as labelled xarray Datasets."""
+"""Speed sweeps and the one-at-a-time parametric study of Table 1, as labelled xarray Datasets."""
 
 from __future__ import annotations
 
