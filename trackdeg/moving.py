@@ -24,7 +24,7 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.special import polygamma
+from scipy.special import zeta
 
 from .parameters import NOMINAL_WHEEL, Track, Wheel
 from .rail import beam_operator, check_beam, critical_speed
@@ -166,7 +166,7 @@ def floquet_sum_tail(track: Track, beam: str, xi, first: int):
     r = xi / z
     ok = r < first - 0.5
     out = np.zeros_like(xi)
-    out[ok] = (polygamma(1, first - r[ok]) + polygamma(1, first + r[ok])) / (track.shear_stiffness * z**2)
+    out[ok] = (zeta(2, first - r[ok]) + zeta(2, first + r[ok])) / (track.shear_stiffness * z**2)
     return out
 
 
