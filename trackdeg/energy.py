@@ -17,7 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .moving import Solution
-from .supports import sleeper_transfer
+from .rail import beam_operator
+from .supports import sleeper_transfer, support_stiffness
 
 
 def _integral(solution: Solution, transfer, weights=None):
@@ -69,9 +70,6 @@ def load_work(solution: Solution) -> float:
     zone = 2 * np.pi / tr.sleeper_spacing
     m = s.harmonic_index
     k = m * zone - s.xi[:, None]
-    from .rail import beam_operator
-    from .supports import support_stiffness
-
     omega = s.speed * s.xi
     a = 1 / beam_operator(tr, s.beam, k, omega[:, None])
     g = support_stiffness(tr, omega) / tr.sleeper_spacing

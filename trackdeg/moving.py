@@ -215,7 +215,8 @@ class Solution:
     xi, weights : ndarray
         Quadrature nodes over omega/v (rad/m, >= 0) and Kronrod weights.
     support_deflection : ndarray of complex
-        v * w_b(0, omega) / 1 at the nodes, i.e. (a . F)/(1 + g sum a), m^2 (eq 32 at x = 0).
+        q = v w_b(0, omega) at the nodes, i.e. (a . F) / (1 + g sum_m a_m), m^2/s
+        (eq 32 at x = 0, by Sherman-Morrison).
     error_estimates : dict
         Relative error estimates of the ballast dissipation and the rail
         deflection under the wheel: "quadrature" (Kronrod against the embedded
@@ -274,6 +275,9 @@ class Solution:
 
         The wheel is above sleeper 0 (x = 0) at t = 0 and above sleeper i at
         t = i l_s / v; by periodicity (eq 7) w_s,i(t) = w_s,0(t - i l_s / v).
+        The inverse transform reuses the solver's quadrature nodes, which
+        resolve the pulse while the wheel is within about ten sleepers
+        (|v t| < 6 m); beyond that the response has decayed below 1 % of its peak.
         """
         t = np.asarray(time, dtype=float) - sleeper * self.period if self.speed else np.asarray(time, float)
         omega = self.speed * self.xi
@@ -388,11 +392,10 @@ def _error_estimates(a, force, q, g, sleeper, xi, wk, wg, m):
 _ADVICE = {"quadrature": "panels_per_zone", "harmonics": "max_frequency (or max_harmonics)"}
 
 
-def check_convergence(solution: Solution, extra: dict | None = None) -> None:
+def check_convergence(solution: Solution) -> None:
     """Warn (ConvergenceWarning) for every error estimate above the tolerance."""
-    estimates = {**solution.error_estimates, **(extra or {})}
     tol = solution.numerics.tolerance
-    for key, value in estimates.items():
+    for key, value in solution.error_estimates.items():
         if value > tol:
             warnings.warn(
                 f"{key} error estimate {value:.1e} exceeds tolerance {tol:g} at speed "
