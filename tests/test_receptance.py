@@ -43,9 +43,12 @@ def test_pinned_pinned_peak_within_euler_and_paper_bracket():
     assert f_pp == pytest.approx(td.pinned_pinned_closed_form(TRACK, "timoshenko"), rel=0.02)
 
 
-def test_wheel_mass_barely_moves_the_pinned_pinned_peak():
-    f = [td.pinned_pinned_frequency(TRACK, wheel=td.Wheel(wheel_mass=m)) for m in (600.0, 1200.0)]
-    assert f[0] == pytest.approx(f[1], rel=0.01)
+def test_wheel_mass_barely_matters_near_the_pinned_pinned_frequency():
+    # above sqrt(k_H/m_w)/2pi ~ 200 Hz the wheel acts on the rail like the contact spring alone,
+    # whatever its mass: the receptance around the pinned-pinned frequency hardly depends on m_w
+    f = np.linspace(900.0, 1000.0, 11)
+    light, heavy = (np.abs(td.receptance(TRACK, f, "midspan", wheel=td.Wheel(wheel_mass=m))) for m in (600.0, 1200.0))
+    assert np.max(np.abs(light / heavy - 1)) < 0.05
 
 
 def test_wheel_mass_lowers_the_first_resonance():

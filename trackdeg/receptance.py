@@ -68,37 +68,53 @@ def receptance(track: Track, frequency, position="midspan", *, wheel: Wheel | No
     n = xs.size
     dist = np.abs(xs[:, None] - xs[None, :])
     out = np.empty(f.size, dtype=complex)
-    for i, w in enumerate(omega):
+    for start in range(0, f.size, 32):
+        w = omega[start:start + 32, None, None]
         gss = greens_function(track, beam, dist, w)
-        gs0 = greens_function(track, beam, xs, w)
-        g00 = greens_function(track, beam, 0.0, w)
+        gs0 = greens_function(track, beam, xs, w[:, 0])
+        g00 = greens_function(track, beam, 0.0, w[:, 0, 0])
         zs = support_stiffness(track, w)
-        zw = 0.0 if wheel is None else wheel_stiffness(wheel, w)
-        mat = np.empty((n + 1, n + 1), dtype=complex)
-        mat[:n, :n] = np.eye(n) + zs * gss
-        mat[:n, n] = -zw * gs0
-        mat[n, :n] = zs * gs0
-        mat[n, n] = 1 - zw * g00
-        rhs = np.concatenate([gs0, [g00]])
-        out[i] = np.linalg.solve(mat, rhs)[n]
+        zw = np.zeros_like(w) if wheel is None else wheel_stiffness(wheel, w)
+        mat = np.empty((w.shape[0], n + 1, n + 1), dtype=complex)
+        mat[:, :n, :n] = np.eye(n) + zs * gss
+        mat[:, :n, n] = -zw[:, 0] * gs0
+        mat[:, n, :n] = zs[:, 0] * gs0
+        mat[:, n, n] = 1 - zw[:, 0, 0] * g00
+        rhs = np.concatenate([gs0, g00[:, None]], axis=1)
+        out[start:start + 32] = np.linalg.solve(mat, rhs[..., None])[:, n, 0]
     return out if np.ndim(frequency) else out[0]
 
 
-def pinned_pinned_frequency(track: Track, *, beam: str = "timoshenko", wheel: Wheel | None = None,
-                            bracket=(700.0, 1300.0), sleepers: int = DEFAULT_SLEEPERS) -> float:
-    """Frequency of the pinned-pinned peak of the midspan receptance, Hz.
-
-    The largest |receptance| at midspan within ``bracket`` (Hz), located on a
-    5 Hz grid and refined by a bounded scalar search.
-    """
-    grid = np.arange(bracket[0], bracket[1], 5.0)
-    mag = np.abs(receptance(track, grid, "midspan", wheel=wheel, beam=beam, sleepers=sleepers))
-    i = int(np.argmax(mag))
-    lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
+def _refined_peak(track, grid, mag, i, position, wheel, beam, sleepers):
     res = minimize_scalar(
-        lambda x: -abs(receptance(track, x, "midspan", wheel=wheel, beam=beam, sleepers=sleepers)),
-        bounds=(lo, hi), method="bounded", options={"xatol": 1e-3})
+        lambda x: -abs(receptance(track, x, position, wheel=wheel, beam=beam, sleepers=sleepers)),
+        bounds=(grid[i - 1], grid[i + 1]), method="bounded", options={"xatol": 1e-3})
     return float(res.x)
+
+
+def _local_peaks(mag):
+    return np.flatnonzero((mag[1:-1] > mag[:-2]) & (mag[1:-1] >= mag[2:])) + 1
+
+
+def pinned_pinned_frequency(track: Track, *, beam: str = "timoshenko",
+                            bracket=(700.0, 1300.0), sleepers: int = DEFAULT_SLEEPERS) -> float:
+    """Frequency of the pinned-pinned peak of the free track's midspan receptance, Hz.
+
+    The local maximum of |receptance| at midspan within ``bracket`` (Hz) that
+    lies nearest to :func:`pinned_pinned_closed_form`, located on a 2 Hz grid
+    and refined by a bounded scalar search; ValueError if there is none.
+    With a wheel standing at the excitation point (eq A.6) the contact spring
+    pins the rail at the mode's antinode and the peak all but disappears, so
+    there is no wheel option: plot :func:`receptance` with the wheel instead.
+    """
+    grid = np.arange(bracket[0], bracket[1], 2.0)
+    wheel = None
+    mag = np.abs(receptance(track, grid, "midspan", beam=beam, sleepers=sleepers))
+    peaks = _local_peaks(mag)
+    if peaks.size == 0:
+        raise ValueError(f"no pinned-pinned peak within {bracket} Hz")
+    i = peaks[np.argmin(np.abs(grid[peaks] - pinned_pinned_closed_form(track, beam)))]
+    return _refined_peak(track, grid, mag, i, "midspan", wheel, beam, sleepers)
 
 
 def pinned_pinned_closed_form(track: Track, beam: str = "timoshenko") -> float:
@@ -131,11 +147,7 @@ def first_resonance(track: Track, *, wheel: Wheel | None = None, position="sleep
     """
     grid = np.geomspace(bracket[0], bracket[1], 600)
     mag = np.abs(receptance(track, grid, position, wheel=wheel, beam=beam, sleepers=sleepers))
-    peaks = np.flatnonzero((mag[1:-1] > mag[:-2]) & (mag[1:-1] >= mag[2:])) + 1
+    peaks = _local_peaks(mag)
     if peaks.size == 0:
         raise ValueError(f"no receptance peak within {bracket} Hz")
-    i = peaks[0]
-    res = minimize_scalar(
-        lambda x: -abs(receptance(track, x, position, wheel=wheel, beam=beam, sleepers=sleepers)),
-        bounds=(grid[i - 1], grid[i + 1]), method="bounded", options={"xatol": 1e-3})
-    return float(res.x)
+    return _refined_peak(track, grid, mag, peaks[0], position, wheel, beam, sleepers)
