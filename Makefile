@@ -3,6 +3,12 @@ SHELL := /bin/bash
 .DEFAULT_GOAL := help
 .DELETE_ON_ERROR:
 
+# one BLAS thread per process: the solver's matrices are small, and threading them
+# on two cores slows it down several times (see benchmarks/)
+export OPENBLAS_NUM_THREADS ?= 1
+export OMP_NUM_THREADS ?= 1
+export MKL_NUM_THREADS ?= 1
+
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
