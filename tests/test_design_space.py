@@ -32,9 +32,8 @@ def single(speed, outputs=("energy_per_unit_damping",), numerics=td.DEFAULT_NUME
 def test_grid_equals_single_cases():
     outputs = ["energy_per_unit_damping", "contact_force_amplitude", "static_stiffness_midspan",
                "dynamic_stiffness_variation_1"]
-    with pytest.warns(td.ConvergenceWarning, match="1 of 8 cases"):  # k_b = 200 MN/m, k_p = 1000 MN/m
-        ds = td.sweep(speed_kmh=[80.0, 140.0], ballast_stiffness=[30e6, 200e6], pad_stiffness=[100e6, 1000e6],
-                      sleeper_mass=100.0, outputs=outputs, client="serial")
+    ds = td.sweep(speed_kmh=[80.0, 140.0], ballast_stiffness=[30e6, 200e6], pad_stiffness=[100e6, 1000e6],
+                  sleeper_mass=100.0, outputs=outputs, client="serial")
     assert ds.energy_per_unit_damping.dims == ("speed_kmh", "ballast_stiffness", "pad_stiffness")
     assert ds.attrs["sleeper_mass"] == 100.0 and "ballast_stiffness" not in ds.attrs
     for name in ds.variables:

@@ -85,9 +85,9 @@ class Numerics:
     """
 
     harmonics: int | None = None
-    min_harmonics: int = 16
+    min_harmonics: int = 32
     max_harmonics: int = 64
-    max_frequency: float = 600.0
+    max_frequency: float = 1500.0
     extra_zones: int = 3
     panels_per_zone: int = 4
     tail_panels: int = 4

@@ -6,6 +6,7 @@ import warnings
 
 import numpy as np
 import xarray as xr
+from threadpoolctl import threadpool_limits
 
 from .energy import energy_per_unit_damping
 from .moving import DEFAULT_NUMERICS, ConvergenceWarning, Numerics, solve
@@ -56,11 +57,13 @@ def speed_sweep(track: Track = NOMINAL_TRACK, wheel: Wheel = NOMINAL_WHEEL, spee
     Returns a Dataset with dimension ``speed`` and the VARIABLES (the dynamic
     stiffness only with ``stiffness=True``), each with ``units`` and
     ``long_name``; the parameters are global attributes. A non-converged case
-    warns once per sweep with the worst error estimate.
+    warns once per sweep with the worst error estimate. BLAS runs on one
+    thread during the sweep: the matrices are small and threading them is
+    slower.
     """
     speeds = np.linspace(0, 300 / 3.6, 61) if speeds is None else np.asarray(speeds, float)
     rows = []
-    with warnings.catch_warnings(record=True) as caught:
+    with warnings.catch_warnings(record=True) as caught, threadpool_limits(1):
         warnings.simplefilter("always", ConvergenceWarning)
         for v in speeds:
             rows.append(evaluate(track, wheel, v, beam=beam, numerics=numerics, stiffness=stiffness))
@@ -110,10 +113,10 @@ def one_at_a_time(track: Track = NOMINAL_TRACK, wheel: Wheel = NOMINAL_WHEEL, sp
         for lvl in LEVELS:
             t, w = levels[lvl]
             row.append(speed_sweep(t, w, speeds, beam=beam, numerics=numerics, stiffness=stiffness))
-        sweeps.append(xr.concat(row, dim="level", combine_attrs="drop"))
+        sweeps.append(xr.concat(row, dim="level", combine_attrs="override"))
         key = "bending_stiffness" if name == "rail_profile" else name
         values.append([parameters_dict(*levels[lvl])[key] for lvl in LEVELS])
-    ds = xr.concat(sweeps, dim="parameter", combine_attrs="drop")
+    ds = xr.concat(sweeps, dim="parameter", combine_attrs="override")
     ds = ds.assign_coords(
         parameter=("parameter", list(variants), {"long_name": "design parameter varied", "units": "1"}),
         level=("level", list(LEVELS), {"long_name": "Table 1 level", "units": "1"}))
@@ -129,7 +132,7 @@ def parameter_grid(track: Track = NOMINAL_TRACK, wheel: Wheel = NOMINAL_WHEEL, n
     """E_b/c_b over a grid of one parameter's ``values`` and ``speeds`` (Fig 6)."""
     rows = [speed_sweep(*with_parameters(track, wheel, **{name: val}), speeds, beam=beam, numerics=numerics)
             for val in values]
-    ds = xr.concat(rows, dim=name, combine_attrs="drop")
+    ds = xr.concat(rows, dim=name, combine_attrs="override")
     ds = ds.assign_coords({name: (name, np.asarray(values, float), {"units": unit, "long_name": name.replace("_", " ")})})
     ds.attrs = {**parameters_dict(track, wheel), "beam": beam, "varied": name}
     return ds
