@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.special import zeta
+from threadpoolctl import ThreadpoolController
 
 from .parameters import NOMINAL_WHEEL, Track, Wheel
 from .rail import beam_operator, check_beam, critical_speed
@@ -47,6 +48,21 @@ _WG = np.array([0.0, 0.129484966168869693270611432679082, 0.0, 0.279705391489276
 KRONROD_NODES = np.concatenate([-_XK[:-1], _XK[::-1]])
 KRONROD_WEIGHTS = np.concatenate([_WK[:-1], _WK[::-1]])
 GAUSS_WEIGHTS = np.concatenate([_WG[:-1], _WG[::-1]])
+
+
+@functools.cache
+def _blas() -> ThreadpoolController:
+    return ThreadpoolController()
+
+
+def one_blas_thread():
+    """Context manager running BLAS on one thread (about 15 us to enter).
+
+    The solver's matrices are small: threading them slows the solver several
+    times on a machine with few cores, so every solve runs single-threaded;
+    parallelism belongs one level up, over cases (:func:`trackdeg.sweep`).
+    """
+    return _blas().limit(limits=1)
 
 
 class ConvergenceWarning(UserWarning):
@@ -335,6 +351,14 @@ def solve(track: Track, wheel: Wheel = NOMINAL_WHEEL, speed: float = 0.0, *,
     """
     beam = check_beam(beam)
     v = check_speed(track, speed, beam)
+    with one_blas_thread():
+        sol = _solve(track, wheel, v, beam, numerics)
+    if warn:
+        check_convergence(sol)
+    return sol
+
+
+def _solve(track, wheel, v, beam, numerics):
     n = numerics.harmonics_for(v, track.sleeper_spacing)
     m = np.arange(-n, n + 1)
     xi, wk, wg = _grid(track.sleeper_spacing, n, numerics)
@@ -356,11 +380,8 @@ def solve(track: Track, wheel: Wheel = NOMINAL_WHEEL, speed: float = 0.0, *,
     estimates = {}
     if v > 0:
         estimates = _error_estimates(a, force, q, g, h * q, xi, wk, wg, m)
-    sol = Solution(track, wheel, v, beam, numerics, m, force, deflection, theta,
-                   xi, wk, q, estimates)
-    if warn:
-        check_convergence(sol)
-    return sol
+    return Solution(track, wheel, v, beam, numerics, m, force, deflection, theta,
+                    xi, wk, q, estimates)
 
 
 def _error_estimates(a, force, q, g, sleeper, xi, wk, wg, m):

@@ -6,7 +6,6 @@ import warnings
 
 import numpy as np
 import xarray as xr
-from threadpoolctl import threadpool_limits
 
 from .energy import energy_per_unit_damping
 from .moving import DEFAULT_NUMERICS, ConvergenceWarning, Numerics, solve
@@ -57,13 +56,11 @@ def speed_sweep(track: Track = NOMINAL_TRACK, wheel: Wheel = NOMINAL_WHEEL, spee
     Returns a Dataset with dimension ``speed`` and the VARIABLES (the dynamic
     stiffness only with ``stiffness=True``), each with ``units`` and
     ``long_name``; the parameters are global attributes. A non-converged case
-    warns once per sweep with the worst error estimate. BLAS runs on one
-    thread during the sweep: the matrices are small and threading them is
-    slower.
+    warns once per sweep with the worst error estimate.
     """
     speeds = np.linspace(0, 300 / 3.6, 61) if speeds is None else np.asarray(speeds, float)
     rows = []
-    with warnings.catch_warnings(record=True) as caught, threadpool_limits(1):
+    with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", ConvergenceWarning)
         for v in speeds:
             rows.append(evaluate(track, wheel, v, beam=beam, numerics=numerics, stiffness=stiffness))

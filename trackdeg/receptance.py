@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import minimize_scalar
 
+from .moving import one_blas_thread
 from .parameters import Track, Wheel
 from .rail import check_beam, greens_function
 from .supports import support_stiffness
@@ -65,10 +66,16 @@ def receptance(track: Track, frequency, position="midspan", *, wheel: Wheel | No
     omega = 2 * np.pi * f
     half = sleepers // 2
     xs = (np.arange(-half, half + 1) + _offset(position)) * track.sleeper_spacing
+    out = np.empty(f.size, dtype=complex)
+    with one_blas_thread():
+        _fill(out, track, beam, omega, xs, wheel)
+    return out if np.ndim(frequency) else out[0]
+
+
+def _fill(out, track, beam, omega, xs, wheel):
     n = xs.size
     dist = np.abs(xs[:, None] - xs[None, :])
-    out = np.empty(f.size, dtype=complex)
-    for start in range(0, f.size, 32):
+    for start in range(0, omega.size, 32):
         w = omega[start:start + 32, None, None]
         gss = greens_function(track, beam, dist, w)
         gs0 = greens_function(track, beam, xs, w[:, 0])
@@ -82,7 +89,6 @@ def receptance(track: Track, frequency, position="midspan", *, wheel: Wheel | No
         mat[:, n, n] = 1 - zw[:, 0, 0] * g00
         rhs = np.concatenate([gs0, g00[:, None]], axis=1)
         out[start:start + 32] = np.linalg.solve(mat, rhs[..., None])[:, n, 0]
-    return out if np.ndim(frequency) else out[0]
 
 
 def _refined_peak(track, grid, mag, i, position, wheel, beam, sleepers):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .moving import Solution
+from .moving import Solution, one_blas_thread
 from .parameters import Track
 from .rail import check_beam
 
@@ -51,7 +51,8 @@ def static_deflection(track: Track, load: float = 1.0, position: float = 0.0, *,
     n = xs.size
     mat = np.eye(n) + k * static_green(track, beam, xs[:, None] - xs[None, :])
     rhs = load * static_green(track, beam, xs - position)
-    w = np.linalg.solve(mat, rhs)
+    with one_blas_thread():
+        w = np.linalg.solve(mat, rhs)
     x = np.atleast_1d(position if at is None else np.asarray(at, dtype=float))
     out = (load * static_green(track, beam, x - position)
            - k * static_green(track, beam, x[:, None] - xs[None, :]) @ w)
