@@ -104,12 +104,14 @@ def one_at_a_time(track: Track = NOMINAL_TRACK, wheel: Wheel = NOMINAL_WHEEL, sp
     rail profile, its bending stiffness).
     """
     variants = design_variants(track, wheel, table)
-    sweeps, values = [], []
+    sweeps, values, done = [], [], {}
     for name, levels in variants.items():
         row = []
         for lvl in LEVELS:
-            t, w = levels[lvl]
-            row.append(speed_sweep(t, w, speeds, beam=beam, numerics=numerics, stiffness=stiffness))
+            case = levels[lvl]
+            if case not in done:  # the nominal track recurs in every row
+                done[case] = speed_sweep(*case, speeds, beam=beam, numerics=numerics, stiffness=stiffness)
+            row.append(done[case])
         sweeps.append(xr.concat(row, dim="level", combine_attrs="override"))
         key = "bending_stiffness" if name == "rail_profile" else name
         values.append([parameters_dict(*levels[lvl])[key] for lvl in LEVELS])

@@ -11,7 +11,9 @@ from .rail import check_beam, greens_function
 from .supports import support_stiffness
 
 DEFAULT_SLEEPERS = 160
-"""Sleepers kept in eq (A.6); the receptance changes by < 1e-3 when doubled (tests)."""
+"""Sleepers kept in eq (A.6); the receptance changes by < 1e-3 when doubled (tests),
+except within about 20 Hz of the pinned-pinned frequency, where the undamped mode
+(nodes at the supports) makes the peak height grow with the track length."""
 
 POSITIONS = {"sleeper": 0.0, "midspan": 0.5}
 

@@ -1,0 +1,398 @@
+"""Small studies built on the solver, returned as labelled xarray Datasets.
+
+Used by the book's "model" and "stiffness" chapters: the convergence of the
+solution in the number of contact-force harmonics (paper Fig 2), a check of the
+default truncations by doubling them, time histories over a sleeper period,
+receptance Datasets (Appendix A, Fig 4), the receptance with the wheel standing
+at a different point than the force, and summaries of the one-at-a-time study
+(peak speeds, effects of the parameter levels). SI units throughout; every
+variable and coordinate carries ``units`` and ``long_name``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import xarray as xr
+from scipy.optimize import minimize_scalar
+from threadpoolctl import threadpool_limits
+
+from .energy import energy_per_unit_damping
+from .moving import DEFAULT_NUMERICS, Numerics, Solution, solve
+from .parameters import Track, Wheel
+from .parametric import design_variants
+from .rail import check_beam, greens_function
+from .receptance import DEFAULT_SLEEPERS, first_resonance, receptance, wheel_stiffness
+from .stiffness import dynamic_stiffness
+from .supports import support_stiffness
+
+__all__ = ["harmonics_convergence", "doubling_check", "history_dataset", "receptance_dataset",
+           "receptance_wheel_apart", "peak_frequency", "beam_on_elastic_foundation_stiffness", "peak_speed",
+           "level_effects", "variant_resonances", "dynamic_stiffness_dataset"]
+
+
+def _attrs(units, long_name):
+    return {"units": units, "long_name": long_name}
+
+
+def _speed_coord(speeds):
+    speeds = np.asarray(speeds, dtype=float)
+    return {"speed": ("speed", speeds, _attrs("m s-1", "train speed")),
+            "speed_kmh": ("speed", 3.6 * speeds, _attrs("km h-1", "train speed"))}
+
+
+def harmonics_convergence(track: Track, wheel: Wheel, speed: float, harmonics, *,
+                          beams=("timoshenko", "euler"),
+                          numerics: Numerics = DEFAULT_NUMERICS) -> xr.Dataset:
+    """Ballast dissipation against the number of contact-force harmonics (paper Fig 2).
+
+    Solves with ``Numerics(harmonics=N)`` for each N in ``harmonics`` (all other
+    truncations from ``numerics``). Deliberately under-resolved cases are part of
+    the study, so the solver's convergence warning is switched off for these
+    solves; the harmonics error estimate is returned instead.
+
+    Parameters
+    ----------
+    track : Track
+    wheel : Wheel
+    speed : float
+        Train speed, m/s (> 0).
+    harmonics : sequence of int
+        Values of N_t (2 N_t + 1 Fourier terms).
+    beams : sequence of {"timoshenko", "euler"}
+    numerics : Numerics
+        Template for the other truncations.
+
+    Returns
+    -------
+    xarray.Dataset
+        Dimensions (``beam``, ``harmonics``): ``energy_per_unit_damping`` (m^2/s),
+        ``relative_difference`` to the largest N_t of the same beam (1),
+        ``error_estimate`` (the solver's harmonics estimate, 1); coordinate
+        ``terms`` = 2 N_t + 1.
+    """
+    harmonics = np.asarray(harmonics, dtype=int)
+    beams = [check_beam(b) for b in beams]
+    energy = np.empty((len(beams), harmonics.size))
+    estimate = np.empty_like(energy)
+    for i, beam in enumerate(beams):
+        for j, n in enumerate(harmonics):
+            num = dataclasses.replace(numerics, harmonics=int(n))
+            sol = solve(track, wheel, speed, beam=beam, numerics=num, warn=False)
+            energy[i, j] = energy_per_unit_damping(sol)
+            estimate[i, j] = sol.error_estimates.get("harmonics", 0.0)
+    ref = energy[:, [int(np.argmax(harmonics))]]
+    return xr.Dataset(
+        {"energy_per_unit_damping": (("beam", "harmonics"), energy,
+                                     _attrs("m2 s-1", "ballast dissipation per passage per unit damping E_b/c_b")),
+         "relative_difference": (("beam", "harmonics"), energy / ref - 1,
+                                 _attrs("1", "relative difference of E_b/c_b to the largest N_t")),
+         "error_estimate": (("beam", "harmonics"), estimate,
+                            _attrs("1", "solver's harmonics error estimate"))},
+        coords={"beam": ("beam", beams, _attrs("1", "beam theory")),
+                "harmonics": ("harmonics", harmonics, _attrs("1", "N_t, harmonics kept on each side")),
+                "terms": ("harmonics", 2 * harmonics + 1, _attrs("1", "Fourier terms 2 N_t + 1"))},
+        attrs={"speed": float(speed)})
+
+
+def _period_samples(sol: Solution, samples: int):
+    return np.linspace(0.0, sol.period, samples, endpoint=False)
+
+
+def doubling_check(track: Track, wheel: Wheel, speeds, *, beam: str = "timoshenko",
+                   numerics: Numerics = DEFAULT_NUMERICS, samples: int = 256) -> xr.Dataset:
+    """Relative change of the results when every truncation is doubled.
+
+    Compares the solution with ``numerics`` against one with
+    ``numerics.doubled()`` (harmonics, frequency reach, Floquet zones, quadrature
+    panels all doubled) at each speed.
+
+    Parameters
+    ----------
+    speeds : array_like
+        Train speeds, m/s (> 0).
+    samples : int
+        Time samples per sleeper period for the histories.
+
+    Returns
+    -------
+    xarray.Dataset
+        Dimension ``speed``: ``harmonics`` (N_t of ``numerics``),
+        ``energy_per_unit_damping`` (m^2/s), and the relative changes
+        ``change_energy`` (of E_b/c_b), ``change_deflection`` (max |change of the
+        rail deflection under the wheel| / max deflection) and
+        ``change_contact_force`` (max |change of F_c(t)| / Q) and
+        ``change_contact_force_dynamic`` (the same, relative to the peak-to-peak
+        range of F_c).
+    """
+    speeds = np.asarray(speeds, dtype=float)
+    rows = []
+    for v in speeds:
+        a = solve(track, wheel, v, beam=beam, numerics=numerics)
+        b = solve(track, wheel, v, beam=beam, numerics=numerics.doubled())
+        t = _period_samples(a, samples)
+        ea, eb = energy_per_unit_damping(a), energy_per_unit_damping(b)
+        ua, ub = a.rail_deflection_history(t), b.rail_deflection_history(t)
+        fa, fb = a.contact_force_history(t), b.contact_force_history(t)
+        rows.append((int(a.harmonic_index.max()), ea, abs(eb / ea - 1),
+                     np.abs(ub - ua).max() / np.abs(ua).max(),
+                     np.abs(fb - fa).max() / wheel.wheel_load,
+                     np.abs(fb - fa).max() / np.ptp(fb)))
+    n, e, de, du, df, dd = map(np.array, zip(*rows))
+    return xr.Dataset(
+        {"harmonics": ("speed", n, _attrs("1", "N_t of the default truncation")),
+         "energy_per_unit_damping": ("speed", e, _attrs("m2 s-1", "E_b/c_b, default truncation")),
+         "change_energy": ("speed", de, _attrs("1", "relative change of E_b/c_b when truncations are doubled")),
+         "change_deflection": ("speed", du, _attrs("1", "max change of the rail deflection under the wheel, relative")),
+         "change_contact_force": ("speed", df, _attrs("1", "max change of the contact force, relative to Q")),
+         "change_contact_force_dynamic": ("speed", dd, _attrs(
+             "1", "max change of the contact force, relative to its peak-to-peak range"))},
+        coords=_speed_coord(speeds), attrs={"beam": beam})
+
+
+def history_dataset(sol: Solution, samples: int = 200, sleeper_periods: float = 3.0) -> xr.Dataset:
+    """Time histories of one solution (paper Section 2.1), as a Dataset.
+
+    Over one sleeper period (t = 0 with the wheel above sleeper 0): contact
+    force, rail deflection under the wheel, wheel displacement. Over
+    ``-sleeper_periods .. +sleeper_periods`` periods: displacement and velocity
+    of sleeper 0 as the wheel passes it.
+
+    Returns
+    -------
+    xarray.Dataset
+        Dimensions ``time`` (s, one period) and ``sleeper_time`` (s).
+    """
+    if sol.speed == 0:
+        raise ValueError("speed = 0: time histories need a moving wheel (speed > 0 m/s)")
+    t = _period_samples(sol, samples)
+    ts = np.linspace(-sleeper_periods, sleeper_periods, int(2 * sleeper_periods * samples / 4) + 1) * sol.period
+    return xr.Dataset(
+        {"contact_force": ("time", sol.contact_force_history(t), _attrs("N", "wheel-rail contact force F_c")),
+         "rail_deflection": ("time", sol.rail_deflection_history(t), _attrs("m", "rail deflection under the wheel")),
+         "wheel_displacement": ("time", sol.wheel_displacement_history(t), _attrs("m", "wheel displacement")),
+         "sleeper_displacement": ("sleeper_time", sol.sleeper_history(ts), _attrs("m", "displacement of sleeper 0")),
+         "sleeper_velocity": ("sleeper_time", sol.sleeper_history(ts, velocity=True),
+                              _attrs("m s-1", "velocity of sleeper 0"))},
+        coords={"time": ("time", t, _attrs("s", "time (wheel above sleeper 0 at t = 0)")),
+                "position": ("time", sol.speed * t, _attrs("m", "wheel position x = vt")),
+                "sleeper_time": ("sleeper_time", ts, _attrs("s", "time (wheel above sleeper 0 at t = 0)"))},
+        attrs={"speed": sol.speed, "beam": sol.beam})
+
+
+def receptance_dataset(track: Track, frequency, *, wheel_masses=(0.0, 600.0, 900.0, 1200.0),
+                       positions=("sleeper", "midspan"), wheel: Wheel | None = None,
+                       beam: str = "timoshenko", sleepers: int = DEFAULT_SLEEPERS) -> xr.Dataset:
+    """Receptance of the track, free and with the wheel (Appendix A, Fig 4).
+
+    Calls :func:`trackdeg.receptance` (force and wheel at the same point) for
+    each excitation position and wheel mass; ``wheel_mass = 0`` is the free
+    track (Z_w = 0 in eq A.8).
+
+    Parameters
+    ----------
+    frequency : array_like
+        Frequencies, Hz (> 0).
+    wheel_masses : sequence of float
+        Unsprung masses m_w, kg; 0 means no wheel.
+    positions : sequence of {"sleeper", "midspan"}
+    wheel : Wheel, optional
+        Template for the load and contact stiffness (default nominal wheel).
+    sleepers : int
+        Sleepers kept in eq (A.6).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``receptance`` (complex, m/N) and ``magnitude`` (m/N), dimensions
+        (``position``, ``wheel_mass``, ``frequency``).
+    """
+    base = Wheel() if wheel is None else wheel
+    f = np.asarray(frequency, dtype=float)
+    data = np.empty((len(positions), len(wheel_masses), f.size), dtype=complex)
+    # the (N_s + 2)-square solves are small: one BLAS thread is several times faster
+    with threadpool_limits(limits=1, user_api="blas"):
+        for i, pos in enumerate(positions):
+            for j, mw in enumerate(wheel_masses):
+                w = None if mw == 0 else Wheel(float(mw), base.wheel_load, base.contact_stiffness)
+                data[i, j] = receptance(track, f, pos, wheel=w, beam=beam, sleepers=sleepers)
+    dims = ("position", "wheel_mass", "frequency")
+    return xr.Dataset(
+        {"receptance": (dims, data, _attrs("m N-1", "rail receptance at the excitation point")),
+         "magnitude": (dims, np.abs(data), _attrs("m N-1", "magnitude of the rail receptance"))},
+        coords={"position": ("position", list(positions), _attrs("1", "excitation point")),
+                "wheel_mass": ("wheel_mass", np.asarray(wheel_masses, float),
+                               _attrs("kg", "unsprung wheel mass at the excitation point (0: no wheel)")),
+                "frequency": ("frequency", f, _attrs("Hz", "frequency"))},
+        attrs={"beam": beam, "sleepers": int(sleepers)})
+
+
+def receptance_wheel_apart(track: Track, frequency, force_position: float, wheel_position: float,
+                           wheel: Wheel, *, beam: str = "timoshenko",
+                           sleepers: int = DEFAULT_SLEEPERS):
+    """Rail receptance at the force point with the wheel standing elsewhere, m/N.
+
+    Eq (A.6) read literally: sleepers at x = i l_s, the wheel at
+    ``wheel_position``, the harmonic force at ``force_position`` (both in m);
+    the response is taken at the force point. With both positions equal this is
+    :func:`trackdeg.receptance` with the wheel.
+
+    Parameters
+    ----------
+    frequency : array_like
+        Frequencies, Hz (> 0).
+    force_position, wheel_position : float
+        x_F and x_w, m (within one or two sleeper bays of x = 0).
+    wheel : Wheel
+
+    Returns
+    -------
+    ndarray of complex
+    """
+    beam = check_beam(beam)
+    f = np.atleast_1d(np.asarray(frequency, dtype=float))
+    if np.any(~np.isfinite(f)) or np.any(f <= 0):
+        raise ValueError("frequency must be finite and > 0 Hz")
+    half = sleepers // 2
+    xs = np.arange(-half, half + 1) * track.sleeper_spacing
+    xf, xw = float(force_position), float(wheel_position)
+    out = np.empty(f.size, dtype=complex)
+    with threadpool_limits(limits=1, user_api="blas"):
+        _fill_apart(out, track, beam, f, xs, xf, xw, wheel)
+    return out if np.ndim(frequency) else out[0]
+
+
+def _fill_apart(out, track, beam, f, xs, xf, xw, wheel):
+    """Solve eq (A.6) with the wheel at ``xw`` and the force at ``xf`` for each frequency into ``out``."""
+    n = xs.size
+    for k, w in enumerate(2 * np.pi * f):
+        gss = greens_function(track, beam, xs[:, None] - xs[None, :], w)
+        gsw = greens_function(track, beam, xs - xw, w)
+        gsf = greens_function(track, beam, xs - xf, w)
+        g0 = greens_function(track, beam, 0.0, w)
+        gwf = greens_function(track, beam, xw - xf, w)
+        zs, zw = support_stiffness(track, w), wheel_stiffness(wheel, w)
+        mat = np.empty((n + 1, n + 1), dtype=complex)
+        mat[:n, :n] = np.eye(n) + zs * gss
+        mat[:n, n] = -zw * gsw
+        mat[n, :n] = zs * gsw
+        mat[n, n] = 1 - zw * g0
+        sol = np.linalg.solve(mat, np.concatenate([gsf, [gwf]]))
+        out[k] = g0 - zs * gsf @ sol[:n] + zw * gwf * sol[n]
+
+
+def peak_frequency(response, bracket, step: float = 1.0) -> float:
+    """Frequency (Hz) of the largest |response| inside ``bracket``, refined.
+
+    ``response`` maps an array of frequencies (Hz) to complex (or real) values,
+    e.g. ``lambda f: trackdeg.receptance(track, f, "midspan")``. The largest
+    magnitude on a grid of spacing ``step`` is refined by a bounded scalar
+    search. If it sits on an end of the bracket there is no peak inside the
+    bracket and NaN is returned (rather than the bracket edge).
+
+    Parameters
+    ----------
+    response : callable
+    bracket : (float, float)
+        Frequency range, Hz.
+    step : float
+        Grid spacing, Hz.
+    """
+    lo, hi = map(float, bracket)
+    grid = np.arange(lo, hi + 0.5 * step, step)
+    mag = np.abs(np.asarray(response(grid)))
+    i = int(np.argmax(mag))
+    if i == 0 or i == grid.size - 1:
+        return float("nan")
+    res = minimize_scalar(lambda x: -abs(np.asarray(response(np.array([x])))[0]),
+                          bounds=(grid[i - 1], grid[i + 1]), method="bounded", options={"xatol": 1e-3})
+    return float(res.x)
+
+
+def beam_on_elastic_foundation_stiffness(track: Track) -> float:
+    """Static stiffness 2 k / beta of an Euler beam on a smeared foundation, N/m.
+
+    k = k_p k_b / ((k_p + k_b) l_s) is the support stiffness per unit length
+    and beta = (k / 4 EI)^(1/4).
+    """
+    k = track.support_static_stiffness / track.sleeper_spacing
+    beta = (k / (4 * track.bending_stiffness)) ** 0.25
+    return float(2 * k / beta)
+
+
+def peak_speed(ds: xr.Dataset, variable: str) -> xr.DataArray:
+    """Speed (m/s) at which ``variable`` is largest along ``speed``, for every other index."""
+    da = ds[variable]
+    out = da.speed[da.argmax("speed")].drop_vars(["speed", "speed_kmh"], errors="ignore")
+    return out.assign_attrs(_attrs("m s-1", f"speed of the largest {variable}"))
+
+
+def level_effects(ds: xr.Dataset, variables, speeds) -> xr.Dataset:
+    """Effect of each parameter: (upper - lower) / nominal of ``variables`` at ``speeds``.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A :func:`trackdeg.one_at_a_time` result.
+    variables : sequence of str
+    speeds : array_like
+        Speeds, m/s; the nearest speeds of ``ds`` are used.
+
+    Returns
+    -------
+    xarray.Dataset
+        One variable per name in ``variables`` (units 1), dimensions
+        (``parameter``, ``speed``). A positive value means the upper level
+        increases the quantity.
+    """
+    sub = ds.sel(speed=np.asarray(speeds, float), method="nearest")
+    out = {}
+    for name in variables:
+        x = sub[name]
+        eff = ((x.sel(level="upper") - x.sel(level="lower")) / x.sel(level="nominal")).drop_vars(
+            "level", errors="ignore")
+        out[name] = eff.assign_attrs(_attrs("1", f"(upper - lower) / nominal of {name}"))
+    return xr.Dataset(out)
+
+
+def variant_resonances(track: Track, wheel: Wheel, *, position="sleeper", beam="timoshenko",
+                       sleepers: int = DEFAULT_SLEEPERS, bracket=(10.0, 300.0)) -> xr.DataArray:
+    """First wheel/track resonance (Hz) of each one-at-a-time variant of Table 1.
+
+    Uses :func:`trackdeg.design_variants` and :func:`trackdeg.first_resonance`
+    with the wheel; identical variants are computed once.
+
+    Returns
+    -------
+    xarray.DataArray
+        Dimensions (``parameter``, ``level``), Hz.
+    """
+    variants = design_variants(track, wheel)
+    cache, rows = {}, []
+    for name, levels in variants.items():
+        row = []
+        for lvl in ("lower", "nominal", "upper"):
+            key = levels[lvl]
+            if key not in cache:
+                with threadpool_limits(limits=1, user_api="blas"):
+                    cache[key] = first_resonance(key[0], wheel=key[1], position=position, beam=beam,
+                                                 sleepers=sleepers, bracket=bracket)
+            row.append(cache[key])
+        rows.append(row)
+    return xr.DataArray(
+        np.array(rows), dims=("parameter", "level"),
+        coords={"parameter": ("parameter", list(variants), _attrs("1", "design parameter varied")),
+                "level": ("level", ["lower", "nominal", "upper"], _attrs("1", "Table 1 level"))},
+        attrs=_attrs("Hz", "first wheel/track resonance (receptance with the wheel)"))
+
+
+def dynamic_stiffness_dataset(sol: Solution, samples: int = 256) -> xr.Dataset:
+    """k_dyn,1 and k_dyn,2 (eqs 53-55) over one sleeper period, as a Dataset (N/m)."""
+    t, k1, k2 = dynamic_stiffness(sol, samples)
+    return xr.Dataset(
+        {"k_dyn1": ("time", k1, _attrs("N m-1", "dynamic stiffness Q / w_b(vt, t) (eq 54)")),
+         "k_dyn2": ("time", k2, _attrs("N m-1", "dynamic stiffness F_c(t) / w_b(vt, t) (eq 55)"))},
+        coords={"time": ("time", t, _attrs("s", "time (wheel above sleeper 0 at t = 0)")),
+                "position": ("time", sol.speed * t, _attrs("m", "wheel position x = vt"))},
+        attrs={"speed": sol.speed, "beam": sol.beam})
