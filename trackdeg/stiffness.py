@@ -87,4 +87,4 @@ def dynamic_stiffness_variation(solution: Solution, samples: int | None = None):
     """(max - min) of k_dyn1 and k_dyn2 over a period, in % of k_st at midspan (eq 56)."""
     _, k1, k2 = dynamic_stiffness(solution, samples)
     k_min = static_stiffness(solution.track, solution.track.sleeper_spacing / 2, beam=solution.beam)
-    return 100 * np.ptp(k1) / k_min, 100 * np.ptp(k2) / k_min
+    return float(100 * np.ptp(k1) / k_min), float(100 * np.ptp(k2) / k_min)
