@@ -51,6 +51,22 @@ def test_wheel_mass_barely_matters_near_the_pinned_pinned_frequency():
     assert np.max(np.abs(light / heavy - 1)) < 0.05
 
 
+def test_wheel_far_from_the_force_leaves_the_free_track_receptance():
+    # a wheel many bays away hardly changes the receptance at the force point at high frequency
+    far = td.receptance(TRACK, 600.0, "midspan", wheel=td.NOMINAL_WHEEL, wheel_position=12 * TRACK.sleeper_spacing,
+                        sleepers=60)
+    assert far == pytest.approx(td.receptance(TRACK, 600.0, "midspan", sleepers=60), rel=1e-2)
+
+
+def test_wheel_above_a_sleeper_leaves_the_pinned_pinned_peak():
+    # the wheel at a node of the pinned-pinned mode (above a sleeper) cannot pin it
+    f_pp = td.pinned_pinned_frequency(TRACK)
+    f = np.linspace(f_pp - 30, f_pp + 30, 61)
+    free = np.abs(td.receptance(TRACK, f, "midspan"))
+    apart = np.abs(td.receptance(TRACK, f, "midspan", wheel=td.NOMINAL_WHEEL, wheel_position=-TRACK.sleeper_spacing / 2))
+    assert abs(f[np.argmax(apart)] - f[np.argmax(free)]) <= 1.0
+
+
 def test_wheel_mass_lowers_the_first_resonance():
     free = td.first_resonance(TRACK)
     f = [td.first_resonance(TRACK, wheel=td.Wheel(wheel_mass=m)) for m in (600.0, 900.0, 1200.0)]

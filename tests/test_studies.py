@@ -54,22 +54,6 @@ def test_receptance_dataset_zero_mass_is_free_track():
     assert _has_metadata(rec)
 
 
-def test_receptance_wheel_apart_reduces_to_package_when_coincident():
-    f = np.array([40.0, 250.0, 1000.0])
-    ls = TRACK.sleeper_spacing
-    same = studies.receptance_wheel_apart(TRACK, f, ls / 2, ls / 2, WHEEL, sleepers=40)
-    ref = td.receptance(TRACK, f, "midspan", wheel=WHEEL, sleepers=40)
-    assert np.allclose(same, ref, rtol=1e-6)
-
-
-def test_receptance_wheel_apart_far_wheel_is_free_track():
-    # a wheel many bays away from the force hardly changes the receptance at high frequency
-    f = np.array([600.0])
-    far = studies.receptance_wheel_apart(TRACK, f, 0.3, 0.3 + 12 * TRACK.sleeper_spacing, WHEEL, sleepers=60)
-    free = td.receptance(TRACK, f, "midspan", sleepers=60)
-    assert abs(far[0] / free[0] - 1) < 1e-2
-
-
 def test_peak_frequency_interior_and_edge():
     def lorentz(f):
         return 1.0 / (1.0 + ((np.asarray(f) - 123.4) / 5.0) ** 2)

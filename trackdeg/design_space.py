@@ -46,6 +46,7 @@ import xarray as xr
 
 from .energy import energy_per_unit_damping
 from .moving import DEFAULT_NUMERICS, SPEED_UNIT_WARNING, ConvergenceWarning, Numerics, check_speed, solve
+from .parametric import VARIABLES
 from .parameters import NOMINAL_TRACK, NOMINAL_WHEEL, UNITS, Track, Wheel, parameters_dict, with_parameters
 from .rail import check_beam
 from .stiffness import dynamic_stiffness_variation, static_stiffness
@@ -53,15 +54,10 @@ from .stiffness import dynamic_stiffness_variation, static_stiffness
 __all__ = ["sweep", "OUTPUTS", "LONG_NAMES", "default_chunk_size", "parts_directory", "worker_environment"]
 
 OUTPUTS = {
-    "energy_per_unit_damping": ("m2 s-1", "ballast dissipation per wheel passage per unit ballast damping E_b/c_b"),
-    "ballast_energy": ("J", "energy dissipated in one ballast damper per wheel passage"),
+    **VARIABLES,
     "contact_force_amplitude": ("N", "contact force amplitude: half its peak-to-peak variation over a sleeper period"),
-    "contact_force_range": ("N", "peak-to-peak contact force over a sleeper period"),
     "static_stiffness_sleeper": ("N/m", "static track stiffness with the load above a sleeper"),
     "static_stiffness_midspan": ("N/m", "static track stiffness with the load at midspan"),
-    "dynamic_stiffness_variation_1": ("percent", "variation of k_dyn,1 = Q/w over a period, % of k_st at midspan (eq 56)"),
-    "dynamic_stiffness_variation_2": ("percent", "variation of k_dyn,2 = F_c/w over a period, % of k_st at midspan (eq 56)"),
-    "error_estimate": ("1", "largest relative error estimate of the solution (quadrature, harmonics)"),
 }
 """Quantities a sweep can return: name -> (units, long_name). ``error_estimate``
 is always returned."""

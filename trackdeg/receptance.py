@@ -37,14 +37,16 @@ def wheel_stiffness(wheel: Wheel, omega):
 
 
 def receptance(track: Track, frequency, position="midspan", *, wheel: Wheel | None = None,
-               beam: str = "timoshenko", sleepers: int = DEFAULT_SLEEPERS):
+               wheel_position: float = 0.0, beam: str = "timoshenko", sleepers: int = DEFAULT_SLEEPERS):
     """Rail receptance at the excitation point, m/N (eq A.6).
 
     A harmonic point force at x = 0 on the rail, with sleepers at
-    x = (i + offset) l_s; the wheel (if given) stands on the rail at x = 0.
-    The sleeper reactions -Z_s w(x_i) and the wheel force +Z_w w(0) are
-    superposed with the free-rail Green's function (eqs A.1-A.8), and the
-    N_s + 2 unknown displacements are solved for at each frequency.
+    x = (i + offset) l_s; the wheel (if given) stands on the rail at
+    x = ``wheel_position``. The sleeper reactions -Z_s w(x_i) and the wheel
+    force +Z_w w(x_w) are superposed with the free-rail Green's function
+    (eqs A.1-A.8): the N_s + 2 unknown displacements at the sleepers and the
+    wheel are solved for at each frequency, and the response at the force
+    point follows from eq (A.6).
 
     Parameters
     ----------
@@ -54,6 +56,10 @@ def receptance(track: Track, frequency, position="midspan", *, wheel: Wheel | No
         Excitation point: above a sleeper, at midspan, or a fraction of l_s.
     wheel : Wheel, optional
         Couple a stationary wheel mass through the contact spring.
+    wheel_position : float
+        Where the wheel stands, m from the excitation point (0: at it, the
+        configuration of a rolling wheel; -l_s/2 with ``position="midspan"``:
+        above the neighbouring sleeper).
     sleepers : int
         Number of sleepers N_s kept.
 
@@ -65,32 +71,30 @@ def receptance(track: Track, frequency, position="midspan", *, wheel: Wheel | No
     f = np.atleast_1d(np.asarray(frequency, dtype=float))
     if np.any(~np.isfinite(f)) or np.any(f <= 0):
         raise ValueError("frequency must be finite and > 0 Hz")
-    omega = 2 * np.pi * f
     half = sleepers // 2
     xs = (np.arange(-half, half + 1) + _offset(position)) * track.sleeper_spacing
     out = np.empty(f.size, dtype=complex)
     with one_blas_thread():
-        _fill(out, track, beam, omega, xs, wheel)
+        _fill(out, track, beam, 2 * np.pi * f, xs, wheel, float(wheel_position))
     return out if np.ndim(frequency) else out[0]
 
 
-def _fill(out, track, beam, omega, xs, wheel):
+def _fill(out, track, beam, omega, xs, wheel, xw):
+    """Solve eq (A.6) in chunks of frequencies; unknowns: sleeper points, then the wheel point."""
     n = xs.size
-    dist = np.abs(xs[:, None] - xs[None, :])
+    pts = np.append(xs, xw)
+    dist = np.abs(pts[:, None] - pts[None, :])
     for start in range(0, omega.size, 32):
         w = omega[start:start + 32, None, None]
-        gss = greens_function(track, beam, dist, w)
-        gs0 = greens_function(track, beam, xs, w[:, 0])
-        g00 = greens_function(track, beam, 0.0, w[:, 0, 0])
-        zs = support_stiffness(track, w)
-        zw = np.zeros_like(w) if wheel is None else wheel_stiffness(wheel, w)
-        mat = np.empty((w.shape[0], n + 1, n + 1), dtype=complex)
-        mat[:, :n, :n] = np.eye(n) + zs * gss
-        mat[:, :n, n] = -zw[:, 0] * gs0
-        mat[:, n, :n] = zs[:, 0] * gs0
-        mat[:, n, n] = 1 - zw[:, 0, 0] * g00
-        rhs = np.concatenate([gs0, g00[:, None]], axis=1)
-        out[start:start + 32] = np.linalg.solve(mat, rhs[..., None])[:, n, 0]
+        g = greens_function(track, beam, dist, w)
+        g_f = greens_function(track, beam, pts, w[:, 0])  # from the force at x = 0
+        zs = support_stiffness(track, w)[:, :, 0]
+        zw = np.zeros_like(zs) if wheel is None else wheel_stiffness(wheel, w)[:, :, 0]
+        z = np.concatenate([np.broadcast_to(-zs, (w.shape[0], n)), zw], axis=1)
+        mat = np.eye(n + 1) - g * z[:, None, :]
+        disp = np.linalg.solve(mat, g_f[..., None])[..., 0]
+        g0 = greens_function(track, beam, 0.0, w[:, 0, 0])
+        out[start:start + 32] = g0 + np.einsum("fk,fk,fk->f", g_f, z, disp)
 
 
 def _refined_peak(track, grid, mag, i, position, wheel, beam, sleepers):

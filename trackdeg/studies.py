@@ -16,19 +16,17 @@ import dataclasses
 import numpy as np
 import xarray as xr
 from scipy.optimize import minimize_scalar
-from threadpoolctl import threadpool_limits
 
 from .energy import energy_per_unit_damping
 from .moving import DEFAULT_NUMERICS, Numerics, Solution, solve
 from .parameters import Track, Wheel
 from .parametric import design_variants
-from .rail import check_beam, greens_function
-from .receptance import DEFAULT_SLEEPERS, first_resonance, receptance, wheel_stiffness
+from .rail import check_beam
+from .receptance import DEFAULT_SLEEPERS, first_resonance, receptance
 from .stiffness import dynamic_stiffness
-from .supports import support_stiffness
 
 __all__ = ["harmonics_convergence", "doubling_check", "history_dataset", "receptance_dataset",
-           "receptance_wheel_apart", "peak_frequency", "beam_on_elastic_foundation_stiffness", "peak_speed",
+           "peak_frequency", "beam_on_elastic_foundation_stiffness", "peak_speed",
            "level_effects", "variant_resonances", "dynamic_stiffness_dataset"]
 
 
@@ -211,12 +209,10 @@ def receptance_dataset(track: Track, frequency, *, wheel_masses=(0.0, 600.0, 900
     base = Wheel() if wheel is None else wheel
     f = np.asarray(frequency, dtype=float)
     data = np.empty((len(positions), len(wheel_masses), f.size), dtype=complex)
-    # the (N_s + 2)-square solves are small: one BLAS thread is several times faster
-    with threadpool_limits(limits=1, user_api="blas"):
-        for i, pos in enumerate(positions):
-            for j, mw in enumerate(wheel_masses):
-                w = None if mw == 0 else Wheel(float(mw), base.wheel_load, base.contact_stiffness)
-                data[i, j] = receptance(track, f, pos, wheel=w, beam=beam, sleepers=sleepers)
+    for i, pos in enumerate(positions):
+        for j, mw in enumerate(wheel_masses):
+            w = None if mw == 0 else Wheel(float(mw), base.wheel_load, base.contact_stiffness)
+            data[i, j] = receptance(track, f, pos, wheel=w, beam=beam, sleepers=sleepers)
     dims = ("position", "wheel_mass", "frequency")
     return xr.Dataset(
         {"receptance": (dims, data, _attrs("m N-1", "rail receptance at the excitation point")),
@@ -226,60 +222,6 @@ def receptance_dataset(track: Track, frequency, *, wheel_masses=(0.0, 600.0, 900
                                _attrs("kg", "unsprung wheel mass at the excitation point (0: no wheel)")),
                 "frequency": ("frequency", f, _attrs("Hz", "frequency"))},
         attrs={"beam": beam, "sleepers": int(sleepers)})
-
-
-def receptance_wheel_apart(track: Track, frequency, force_position: float, wheel_position: float,
-                           wheel: Wheel, *, beam: str = "timoshenko",
-                           sleepers: int = DEFAULT_SLEEPERS):
-    """Rail receptance at the force point with the wheel standing elsewhere, m/N.
-
-    Eq (A.6) read literally: sleepers at x = i l_s, the wheel at
-    ``wheel_position``, the harmonic force at ``force_position`` (both in m);
-    the response is taken at the force point. With both positions equal this is
-    :func:`trackdeg.receptance` with the wheel.
-
-    Parameters
-    ----------
-    frequency : array_like
-        Frequencies, Hz (> 0).
-    force_position, wheel_position : float
-        x_F and x_w, m (within one or two sleeper bays of x = 0).
-    wheel : Wheel
-
-    Returns
-    -------
-    ndarray of complex
-    """
-    beam = check_beam(beam)
-    f = np.atleast_1d(np.asarray(frequency, dtype=float))
-    if np.any(~np.isfinite(f)) or np.any(f <= 0):
-        raise ValueError("frequency must be finite and > 0 Hz")
-    half = sleepers // 2
-    xs = np.arange(-half, half + 1) * track.sleeper_spacing
-    xf, xw = float(force_position), float(wheel_position)
-    out = np.empty(f.size, dtype=complex)
-    with threadpool_limits(limits=1, user_api="blas"):
-        _fill_apart(out, track, beam, f, xs, xf, xw, wheel)
-    return out if np.ndim(frequency) else out[0]
-
-
-def _fill_apart(out, track, beam, f, xs, xf, xw, wheel):
-    """Solve eq (A.6) with the wheel at ``xw`` and the force at ``xf`` for each frequency into ``out``."""
-    n = xs.size
-    for k, w in enumerate(2 * np.pi * f):
-        gss = greens_function(track, beam, xs[:, None] - xs[None, :], w)
-        gsw = greens_function(track, beam, xs - xw, w)
-        gsf = greens_function(track, beam, xs - xf, w)
-        g0 = greens_function(track, beam, 0.0, w)
-        gwf = greens_function(track, beam, xw - xf, w)
-        zs, zw = support_stiffness(track, w), wheel_stiffness(wheel, w)
-        mat = np.empty((n + 1, n + 1), dtype=complex)
-        mat[:n, :n] = np.eye(n) + zs * gss
-        mat[:n, n] = -zw * gsw
-        mat[n, :n] = zs * gsw
-        mat[n, n] = 1 - zw * g0
-        sol = np.linalg.solve(mat, np.concatenate([gsf, [gwf]]))
-        out[k] = g0 - zs * gsf @ sol[:n] + zw * gwf * sol[n]
 
 
 def peak_frequency(response, bracket, step: float = 1.0) -> float:
@@ -375,9 +317,8 @@ def variant_resonances(track: Track, wheel: Wheel, *, position="sleeper", beam="
         for lvl in ("lower", "nominal", "upper"):
             key = levels[lvl]
             if key not in cache:
-                with threadpool_limits(limits=1, user_api="blas"):
-                    cache[key] = first_resonance(key[0], wheel=key[1], position=position, beam=beam,
-                                                 sleepers=sleepers, bracket=bracket)
+                cache[key] = first_resonance(key[0], wheel=key[1], position=position, beam=beam,
+                                             sleepers=sleepers, bracket=bracket)
             row.append(cache[key])
         rows.append(row)
     return xr.DataArray(
