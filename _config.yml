@@ -44,6 +44,7 @@ sphinx:
       - sphinx_multitoc_numbering
       - sphinx-mathjax-offline
     nb_merge_streams: true
+    nb_render_markdown_format: myst
     html_show_copyright: false
     html_theme_options:
       use_download_button: true

@@ -21,10 +21,17 @@ def use_style() -> None:
 
 
 def plot_levels(ax, ds, parameter, variable="energy_per_unit_damping", scale=1e4, fmt="{:g}", unit=""):
-    """Plot ``variable`` against speed for the lower/nominal/upper levels of ``parameter``."""
+    """Plot ``variable`` against speed for the lower/nominal/upper levels of ``parameter``.
+
+    A level whose value equals the nominal one (the pad stiffness's upper level,
+    the rail profile's lower one in Table 1) is not drawn twice.
+    """
     sub = ds.sel(parameter=parameter)
+    nominal = float(sub.value.sel(level="nominal"))
     for level in sub.level.values:
         value = float(sub.value.sel(level=level))
+        if level != "nominal" and value == nominal:
+            continue
         ax.plot(sub.speed_kmh, sub[variable].sel(level=level) * scale,
                 label=f"{level}: {fmt.format(value)} {unit}".strip(), **LEVEL_STYLE[str(level)])
     ax.set_xlabel(SPEED_LABEL)
