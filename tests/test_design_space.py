@@ -16,17 +16,14 @@ import trackdeg as td
 from trackdeg import cli, design_space
 from trackdeg.io import load_results
 
-from threadpoolctl import threadpool_limits
 
 RTOL = 1e-12  # not bitwise: summation order may depend on memory alignment
 
 
 def single(speed, outputs=("energy_per_unit_damping",), numerics=td.DEFAULT_NUMERICS, **values):
-    """One case, with one BLAS thread as in a sweep (the static stiffness solve is ill-conditioned
-    enough for the thread count to show at 1e-10)."""
+    """One case, evaluated directly (every solve runs BLAS on one thread, as in a sweep)."""
     track, wheel = td.with_parameters(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, **values)
-    with threadpool_limits(limits=1):
-        return design_space._evaluate_case(track, wheel, speed, outputs, "timoshenko", numerics)
+    return design_space._evaluate_case(track, wheel, speed, outputs, "timoshenko", numerics)
 
 
 def test_grid_equals_single_cases():
@@ -52,8 +49,7 @@ def test_grid_equals_single_cases():
     # the published single-case API agrees as well
     t, w = td.with_parameters(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, ballast_stiffness=30e6, pad_stiffness=100e6,
                               sleeper_mass=100.0)
-    with threadpool_limits(limits=1):
-        e = td.energy_per_unit_damping(td.solve(t, w, 80 / 3.6))
+    e = td.energy_per_unit_damping(td.solve(t, w, 80 / 3.6))
     np.testing.assert_allclose(ds.energy_per_unit_damping[0, 0, 0], e, rtol=RTOL)
 
 

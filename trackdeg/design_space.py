@@ -12,8 +12,8 @@ that evaluates its cases one after the other, so a worker holds the frequency
 grid of a single case at a time and a task returns only a few floats per case.
 Tasks go to a :class:`dask.distributed.Client`: the one given (or the
 scheduler at the address given), or else a temporary local cluster with one
-single-threaded worker process per core. BLAS is limited to ``threads`` thread(s)
-inside every task (threadpoolctl), so that the worker processes do not
+single-threaded worker process per core; every solve runs BLAS on one thread
+(:func:`trackdeg.moving.one_blas_thread`), so the worker processes do not
 oversubscribe the cores. Small sweeps (or ``client="serial"``) run in-process.
 
 Resume
@@ -116,17 +116,15 @@ def _evaluate_case(track: Track, wheel: Wheel, speed: float, outputs, beam, nume
     return values
 
 
-def _evaluate_chunk(index, track, wheel, speed, names, matrix, outputs, beam, numerics, threads):
+def _evaluate_chunk(index, track, wheel, speed, names, matrix, outputs, beam, numerics):
     """Evaluate the cases of one chunk (a Dask task).
 
     ``matrix`` holds one row per case, one column per name of ``names`` (SI;
     the speed in m/s under ``"speed"``, else the fixed ``speed``). Returns ``(index, values)`` with
     ``values`` of shape (cases, len(outputs) + 1).
     """
-    from threadpoolctl import threadpool_limits
-
     out = np.empty((len(matrix), len(outputs) + 1))
-    with threadpool_limits(limits=threads), warnings.catch_warnings():
+    with warnings.catch_warnings():
         # the client warns once per sweep about speed units and convergence
         warnings.simplefilter("ignore", UserWarning)
         for j, row in enumerate(matrix):
@@ -506,7 +504,7 @@ def _run_dask(client, plan, todo, chunk_size, args, handle):
 def sweep(track: Track = NOMINAL_TRACK, wheel: Wheel = NOMINAL_WHEEL, *, cases=None,
           outputs=("energy_per_unit_damping",), beam: str = "timoshenko",
           numerics: Numerics = DEFAULT_NUMERICS, client=None, n_workers: int | None = None,
-          threads: int = 1, chunk_size: int | None = None, store=None, overwrite: bool = False,
+          chunk_size: int | None = None, store=None, overwrite: bool = False,
           progress: bool | None = None, **values) -> xr.Dataset:
     """Evaluate many cases (a grid or a sample) in parallel; return a labelled Dataset.
 
@@ -540,8 +538,6 @@ def sweep(track: Track = NOMINAL_TRACK, wheel: Wheel = NOMINAL_WHEEL, *, cases=N
         (its workers must have trackdeg installed).
     n_workers : int, optional
         Worker processes of the temporary local cluster.
-    threads : int
-        BLAS threads per task (1 avoids oversubscription with a process per core).
     chunk_size : int, optional
         Cases per task and per stored chunk (default :func:`default_chunk_size`).
     store : path, optional
@@ -616,8 +612,7 @@ def sweep(track: Track = NOMINAL_TRACK, wheel: Wheel = NOMINAL_WHEEL, *, cases=N
         if bar is not None:
             bar.update(len(vals))
 
-    args = (plan.track, plan.wheel, plan.fixed.get("speed"), plan.outputs, plan.beam, plan.numerics,
-            int(threads))
+    args = (plan.track, plan.wheel, plan.fixed.get("speed"), plan.outputs, plan.beam, plan.numerics)
     try:
         if todo:
             serial = client is None and (n < SERIAL_BELOW or n_workers == 1)
