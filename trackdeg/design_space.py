@@ -44,21 +44,14 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from .energy import energy_per_unit_damping
-from .moving import DEFAULT_NUMERICS, SPEED_UNIT_WARNING, ConvergenceWarning, Numerics, check_speed, solve
-from .parametric import VARIABLES
+from .moving import DEFAULT_NUMERICS, SPEED_UNIT_WARNING, ConvergenceWarning, Numerics, check_speed
+from .parametric import VARIABLES, evaluate
 from .parameters import NOMINAL_TRACK, NOMINAL_WHEEL, UNITS, Track, Wheel, parameters_dict, with_parameters
 from .rail import check_beam
-from .stiffness import dynamic_stiffness_variation, static_stiffness
 
 __all__ = ["sweep", "OUTPUTS", "LONG_NAMES", "default_chunk_size", "parts_directory", "worker_environment"]
 
-OUTPUTS = {
-    **VARIABLES,
-    "contact_force_amplitude": ("N", "contact force amplitude: half its peak-to-peak variation over a sleeper period"),
-    "static_stiffness_sleeper": ("N/m", "static track stiffness with the load above a sleeper"),
-    "static_stiffness_midspan": ("N/m", "static track stiffness with the load at midspan"),
-}
+OUTPUTS = VARIABLES
 """Quantities a sweep can return: name -> (units, long_name). ``error_estimate``
 is always returned."""
 
@@ -93,27 +86,7 @@ SERIAL_BELOW = 64
 # ----------------------------------------------------------------------------- cases
 def _evaluate_case(track: Track, wheel: Wheel, speed: float, outputs, beam, numerics) -> list[float]:
     """The requested outputs of one case, then its error estimate."""
-    sol = solve(track, wheel, speed, beam=beam, numerics=numerics, warn=False)
-    values, history = [], None
-    for name in outputs:
-        if name == "energy_per_unit_damping":
-            values.append(energy_per_unit_damping(sol))
-        elif name == "ballast_energy":
-            values.append(energy_per_unit_damping(sol) * track.ballast_damping)
-        elif name in ("contact_force_amplitude", "contact_force_range"):
-            if history is None:
-                t = np.linspace(0, sol.period, 16 * sol.harmonic_index.size, endpoint=False) if speed else None
-                history = float(np.ptp(sol.contact_force_history(t))) if speed else 0.0
-            values.append(history / 2 if name == "contact_force_amplitude" else history)
-        elif name == "static_stiffness_sleeper":
-            values.append(static_stiffness(track, 0.0, beam=beam))
-        elif name == "static_stiffness_midspan":
-            values.append(static_stiffness(track, track.sleeper_spacing / 2, beam=beam))
-        elif name.startswith("dynamic_stiffness_variation_"):
-            d = dynamic_stiffness_variation(sol) if speed else (0.0, 0.0)
-            values.append(float(d[int(name[-1]) - 1]))
-    values.append(max(sol.error_estimates.values(), default=0.0))
-    return values
+    return list(evaluate(track, wheel, speed, outputs, beam=beam, numerics=numerics, warn=False).values())
 
 
 def _evaluate_chunk(index, track, wheel, speed, names, matrix, outputs, beam, numerics):

@@ -10,7 +10,7 @@ import xarray as xr
 from .energy import energy_per_unit_damping
 from .moving import DEFAULT_NUMERICS, ConvergenceWarning, Numerics, solve
 from .parameters import NOMINAL_TRACK, NOMINAL_WHEEL, TABLE1, Track, Wheel, parameters_dict, rail_profile, with_parameters
-from .stiffness import dynamic_stiffness_variation
+from .stiffness import dynamic_stiffness_variation, static_stiffness
 
 LEVELS = ("lower", "nominal", "upper")
 
@@ -21,7 +21,13 @@ VARIABLES = {
     "dynamic_stiffness_variation_1": ("percent", "variation of k_dyn,1 = Q/w over a period, % of k_st at midspan (eq 56)"),
     "dynamic_stiffness_variation_2": ("percent", "variation of k_dyn,2 = F_c/w over a period, % of k_st at midspan (eq 56)"),
     "error_estimate": ("1", "largest relative error estimate of the solution (quadrature, harmonics)"),
+    "contact_force_amplitude": ("N", "contact force amplitude: half its peak-to-peak variation over a sleeper period"),
+    "static_stiffness_sleeper": ("N/m", "static track stiffness with the load above a sleeper"),
+    "static_stiffness_midspan": ("N/m", "static track stiffness with the load at midspan"),
 }
+SWEEP_OUTPUTS = ("energy_per_unit_damping", "ballast_energy", "contact_force_range")
+"""What :func:`speed_sweep` returns, besides the error estimate (and the dynamic stiffness on request)."""
+STIFFNESS_OUTPUTS = ("dynamic_stiffness_variation_1", "dynamic_stiffness_variation_2")
 
 
 def _speed_coords(speeds):
@@ -32,20 +38,33 @@ def _speed_coords(speeds):
     }
 
 
-def evaluate(track: Track, wheel: Wheel, speed: float, *, beam="timoshenko",
-             numerics: Numerics = DEFAULT_NUMERICS, stiffness: bool = False) -> dict:
-    """All sweep quantities (see VARIABLES) for one case, as a dict of floats."""
-    sol = solve(track, wheel, speed, beam=beam, numerics=numerics)
-    e = energy_per_unit_damping(sol)
-    out = {"energy_per_unit_damping": e, "ballast_energy": e * track.ballast_damping,
-           "error_estimate": max(sol.error_estimates.values(), default=0.0)}
-    t = np.linspace(0, sol.period, 16 * sol.harmonic_index.size, endpoint=False) if speed else np.zeros(1)
-    out["contact_force_range"] = float(np.ptp(sol.contact_force_history(t)))
-    if stiffness:
+def evaluate(track: Track, wheel: Wheel, speed: float, outputs=SWEEP_OUTPUTS, *, beam="timoshenko",
+             numerics: Numerics = DEFAULT_NUMERICS, warn: bool = True) -> dict:
+    """The ``outputs`` (names of VARIABLES) of one case, plus its error estimate, as floats.
+
+    The case is solved once and each quantity computed at most once.
+    """
+    unknown = [o for o in outputs if o not in VARIABLES]
+    if unknown:
+        raise ValueError(f"unknown output(s) {unknown}; valid: {sorted(VARIABLES)}")
+    sol = solve(track, wheel, speed, beam=beam, numerics=numerics, warn=warn)
+    out = {"error_estimate": max(sol.error_estimates.values(), default=0.0)}
+    wanted = set(outputs)
+    if wanted & {"energy_per_unit_damping", "ballast_energy"}:
+        e = energy_per_unit_damping(sol)
+        out.update(energy_per_unit_damping=e, ballast_energy=e * track.ballast_damping)
+    if wanted & {"contact_force_range", "contact_force_amplitude"}:
+        t = np.linspace(0, sol.period, 16 * sol.harmonic_index.size, endpoint=False) if speed else np.zeros(1)
+        span = float(np.ptp(sol.contact_force_history(t)))
+        out.update(contact_force_range=span, contact_force_amplitude=span / 2)
+    if wanted & {"dynamic_stiffness_variation_1", "dynamic_stiffness_variation_2"}:
         d1, d2 = dynamic_stiffness_variation(sol) if speed else (0.0, 0.0)
-        out["dynamic_stiffness_variation_1"] = d1
-        out["dynamic_stiffness_variation_2"] = d2
-    return out
+        out.update(dynamic_stiffness_variation_1=d1, dynamic_stiffness_variation_2=d2)
+    if "static_stiffness_sleeper" in wanted:
+        out["static_stiffness_sleeper"] = static_stiffness(track, 0.0, beam=beam)
+    if "static_stiffness_midspan" in wanted:
+        out["static_stiffness_midspan"] = static_stiffness(track, track.sleeper_spacing / 2, beam=beam)
+    return {k: out[k] for k in (*outputs, "error_estimate")}
 
 
 def speed_sweep(track: Track = NOMINAL_TRACK, wheel: Wheel = NOMINAL_WHEEL, speeds=None, *,
@@ -63,7 +82,8 @@ def speed_sweep(track: Track = NOMINAL_TRACK, wheel: Wheel = NOMINAL_WHEEL, spee
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", ConvergenceWarning)
         for v in speeds:
-            rows.append(evaluate(track, wheel, v, beam=beam, numerics=numerics, stiffness=stiffness))
+            rows.append(evaluate(track, wheel, v, SWEEP_OUTPUTS + (STIFFNESS_OUTPUTS if stiffness else ()),
+                                 beam=beam, numerics=numerics))
     conv = [w for w in caught if issubclass(w.category, ConvergenceWarning)]
     for w in caught:
         if not issubclass(w.category, ConvergenceWarning):
