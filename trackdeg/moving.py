@@ -24,31 +24,15 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.special import zeta
 from threadpoolctl import ThreadpoolController
 
 from .parameters import NOMINAL_WHEEL, Track, Wheel
-from .rail import beam_operator, check_beam, critical_speed
+from .quadrature import GAUSS_WEIGHTS, KRONROD_NODES, KRONROD_WEIGHTS, xi_grid  # noqa: F401
+from .rail import check_beam, critical_speed, floquet_sum, operator_coefficients
 from .supports import sleeper_transfer, support_stiffness
 
 SPEED_UNIT_WARNING = 120.0
 """Speeds above this (m/s, 432 km/h) warn that ``speed`` is in m/s, not km/h."""
-
-# Gauss-Kronrod 7/15 nodes and weights on [-1, 1] (QUADPACK qk15).
-_XK = np.array([0.991455371120812639206854697526329, 0.949107912342758524526189684047851,
-                0.864864423359769072789712788640926, 0.741531185599394439863864773280788,
-                0.586087235467691130294144845693013, 0.405845151377397166906606412076961,
-                0.207784955007898467600689403773245, 0.0])
-_WK = np.array([0.022935322010529224963732008058970, 0.063092092629978553290700663189204,
-                0.104790010322250183839876322541518, 0.140653259715525918745189590510238,
-                0.169004726639267902826583426598550, 0.190350578064785409913256402421014,
-                0.204432940075298892414161999234649, 0.209482141084727828012999174891714])
-_WG = np.array([0.0, 0.129484966168869693270611432679082, 0.0, 0.279705391489276667901467771423780,
-                0.0, 0.381830050505118944950369775488975, 0.0, 0.417959183673469387755102040816327])
-KRONROD_NODES = np.concatenate([-_XK[:-1], _XK[::-1]])
-KRONROD_WEIGHTS = np.concatenate([_WK[:-1], _WK[::-1]])
-GAUSS_WEIGHTS = np.concatenate([_WG[:-1], _WG[::-1]])
-
 
 @functools.cache
 def _blas() -> ThreadpoolController:
@@ -144,48 +128,6 @@ class Numerics:
 DEFAULT_NUMERICS = Numerics()
 
 
-@functools.lru_cache(maxsize=64)
-def _grid(sleeper_spacing: float, harmonics: int, numerics: Numerics):
-    """Nodes xi >= 0 (rad/m) with their Kronrod and embedded Gauss weights."""
-    zone = 2 * np.pi / sleeper_spacing
-    xi_max = (harmonics + numerics.extra_zones) * zone
-    n_main = (harmonics + numerics.extra_zones) * numerics.panels_per_zone
-    edges = np.linspace(0.0, xi_max, n_main + 1)
-    half, mid = np.diff(edges)[:, None] / 2, (edges[:-1] + edges[1:])[:, None] / 2
-    xi = (mid + half * KRONROD_NODES).ravel()
-    wk = (half * KRONROD_WEIGHTS).ravel()
-    wg = (half * GAUSS_WEIGHTS).ravel()
-    # tail xi = xi_max / t, t in (0, 1]: d(xi) = xi_max / t^2 dt
-    t_edges = np.linspace(0.0, 1.0, numerics.tail_panels + 1)
-    th, tm = np.diff(t_edges)[:, None] / 2, (t_edges[:-1] + t_edges[1:])[:, None] / 2
-    t = (tm + th * KRONROD_NODES).ravel()
-    jac = xi_max / t**2
-    xi = np.concatenate([xi, xi_max / t])
-    wk = np.concatenate([wk, (th * KRONROD_WEIGHTS).ravel() * jac])
-    wg = np.concatenate([wg, (th * GAUSS_WEIGHTS).ravel() * jac])
-    for arr in (xi, wk, wg):
-        arr.flags.writeable = False
-    return xi, wk, wg
-
-
-def floquet_sum_tail(track: Track, beam: str, xi, first: int):
-    """Closed-form remainder of sum_m 1/Lambda_m over |m| >= ``first``, m/N.
-
-    For large |k_m| = |2 pi m / l_s - xi| the Timoshenko operator tends to
-    kAG k^2, so the remainder is (psi'(first - xi/z) + psi'(first + xi/z)) / (kAG z^2),
-    z = 2 pi / l_s, with error O(first^-3); for Euler-Bernoulli the remainder
-    is O(first^-3) itself and is neglected. Nodes xi >= (first - 1/2) z get 0.
-    """
-    if beam == "euler":
-        return np.zeros_like(xi)
-    z = 2 * np.pi / track.sleeper_spacing
-    r = xi / z
-    ok = r < first - 0.5
-    out = np.zeros_like(xi)
-    out[ok] = (zeta(2, first - r[ok]) + zeta(2, first + r[ok])) / (track.shear_stiffness * z**2)
-    return out
-
-
 def check_speed(track: Track, speed, beam: str = "timoshenko") -> float:
     """Validate a train speed in m/s and return it as float.
 
@@ -234,10 +176,18 @@ class Solution:
         q = v w_b(0, omega) at the nodes, i.e. (a . F) / (1 + g sum_m a_m), m^2/s
         (eq 32 at x = 0, by Sherman-Morrison).
     error_estimates : dict
-        Relative error estimates of the ballast dissipation and the rail
-        deflection under the wheel: "quadrature" (Kronrod against the embedded
-        Gauss rule) and "harmonics" (the share of the ballast dissipation
-        carried by the contact-force harmonics 3 N_t / 4 < |m| <= N_t).
+        Relative error estimates of the ballast dissipation E_b/c_b:
+        "quadrature" (Kronrod against the embedded Gauss rule) and "harmonics"
+        (the share carried by the contact-force harmonics 3 N_t / 4 < |m| <= N_t).
+        The other outputs: :func:`trackdeg.accuracy.output_errors`.
+    gauss_weights : ndarray
+        Embedded Gauss weights at the nodes (rad/m; zero at the Kronrod-only nodes).
+    inverse_operator : ndarray, (nodes, 2N+1)
+        a_m(xi) = 1/Lambda_m, m/N, real (eqs 25-26).
+    support_force_factor : ndarray of complex
+        g = G(omega)/l_s at the nodes, N/m^2 (eqs 22, 30).
+    transfer : ndarray of complex
+        Sleeper transfer H_s(omega) at the nodes, 1 (eq 19).
     """
 
     track: Track
@@ -253,6 +203,10 @@ class Solution:
     weights: np.ndarray
     support_deflection: np.ndarray
     error_estimates: dict
+    gauss_weights: np.ndarray | None = None
+    inverse_operator: np.ndarray | None = dataclasses.field(default=None, repr=False)
+    support_force_factor: np.ndarray | None = dataclasses.field(default=None, repr=False)
+    transfer: np.ndarray | None = dataclasses.field(default=None, repr=False)
 
     @property
     def period(self) -> float:
@@ -305,17 +259,43 @@ class Solution:
         return (np.exp(1j * np.multiply.outer(t, omega)) @ spec).real / np.pi
 
 
-def _theta(a, s, weights):
-    """(1/2 pi) int Theta d(xi) over xi in R, Theta = diag(a) - s a a^T.
+def _inverse_operator(track, beam, xi, omega, m):
+    """a_m(xi) = 1/Lambda(2 pi m / l_s - xi, omega), real (nodes x harmonics), m/N (eqs 25-26, 30)."""
+    e, d, c2, c1, c0 = (np.asarray(c)[:, None] if np.ndim(c) else c
+                        for c in operator_coefficients(track, beam, omega))
+    u = (2 * np.pi / track.sleeper_spacing) * m - xi[:, None]
+    np.multiply(u, u, out=u)
+    den = c2 * u
+    den += c1
+    den *= u
+    den += c0
+    if e:
+        u *= e
+        u += d
+        return np.divide(u, den, out=u)
+    return np.divide(d, den, out=den)
 
-    From nodes xi >= 0, folded by reality: Theta_mn(-xi) = conj(Theta_-m,-n(xi)).
+
+def _theta(a, s, weights):
+    """(1/2 pi) int Theta d(xi) over xi in R, Theta = diag(a) - s a a^T (eqs 30-34).
+
+    ``a`` is real (the free rail is undamped), so the rank-one part is one real
+    matrix product; the nodes xi >= 0 are folded by reality,
+    Theta_mn(-xi) = conj(Theta_-m,-n(xi)).
     """
-    half = np.diag(weights @ a) - (a * (weights * s)[:, None]).T @ a
+    c = weights * s
+    n = a.shape[1]
+    scaled = np.empty((a.shape[0], 2 * n))
+    np.multiply(a, c.real[:, None], out=scaled[:, :n])
+    np.multiply(a, c.imag[:, None], out=scaled[:, n:])
+    prod = a.T @ scaled
+    half = -(prod[:, :n] + 1j * prod[:, n:])
+    half[np.diag_indices(n)] += weights @ a
     return (half + half[::-1, ::-1].conj()) / (2 * np.pi)
 
 
 def _contact_force(theta, wheel: Wheel, omega_pass: float, m):
-    """Solve eqs (36)-(41) for F_m, m != 0, with F_0 = Q; return all F_m."""
+    """Solve eqs (36)-(41) for F_m, m != 0, with F_0 = Q; return all F_m, N."""
     f = np.zeros(m.size, dtype=complex)
     f[m == 0] = wheel.wheel_load
     if omega_pass == 0:
@@ -337,10 +317,11 @@ def solve(track: Track, wheel: Wheel = NOMINAL_WHEEL, speed: float = 0.0, *,
     track : Track
     wheel : Wheel
     speed : float
-        Train speed v, m/s, 0 <= v < critical speed. v = 0 is the static limit.
+        Train speed v [m/s], 0 <= v < critical speed. v = 0 is the static limit.
     beam : {"timoshenko", "euler"}
     numerics : Numerics
-        Truncations; the defaults are converged to 1e-3 (see the book).
+        Truncations; the defaults are converged to 1e-4 on E_b/c_b (see the book
+        and ``benchmarks/validate_fast_path.py``).
     warn : bool
         Emit a :class:`ConvergenceWarning` when an error estimate exceeds
         ``numerics.tolerance``.
@@ -361,64 +342,49 @@ def solve(track: Track, wheel: Wheel = NOMINAL_WHEEL, speed: float = 0.0, *,
 def _solve(track, wheel, v, beam, numerics):
     n = numerics.harmonics_for(v, track.sleeper_spacing)
     m = np.arange(-n, n + 1)
-    xi, wk, wg = _grid(track.sleeper_spacing, n, numerics)
+    xi, wk, wg = xi_grid(track.sleeper_spacing, n + numerics.extra_zones,
+                         numerics.panels_per_zone, numerics.tail_panels)
     omega = v * xi
-    zone = 2 * np.pi / track.sleeper_spacing
-    n_sum = n + numerics.extra_zones + 1
-    m_sum = np.arange(-n_sum, n_sum + 1)
-    a_all = 1 / beam_operator(track, beam, m_sum * zone - xi[:, None], omega[:, None])
-    a = a_all[:, n_sum - n:n_sum + n + 1]
-    floquet_sum = a_all.sum(axis=1) + floquet_sum_tail(track, beam, xi, n_sum + 1)
+    a = _inverse_operator(track, beam, xi, omega, m)
     g = support_stiffness(track, omega) / track.sleeper_spacing
     h = sleeper_transfer(track, omega)
-    denominator = 1 + g * floquet_sum
-
+    denominator = 1 + g * floquet_sum(track, beam, xi, omega)
     theta = _theta(a, g / denominator, wk)
-    force = _contact_force(theta, wheel, v * zone, m)
-    q = (a @ force) / denominator
-    deflection = theta @ force
-    estimates = {}
-    if v > 0:
-        estimates = _error_estimates(a, force, q, g, h * q, xi, wk, wg, m)
-    return Solution(track, wheel, v, beam, numerics, m, force, deflection, theta,
-                    xi, wk, q, estimates)
+    force = _contact_force(theta, wheel, v * 2 * np.pi / track.sleeper_spacing, m)
+    top = np.abs(m) > (3 * n) // 4
+    rhs = np.stack([force.real, force.imag, np.where(top, 0, force).real, np.where(top, 0, force).imag], 1)
+    prod = a @ rhs
+    q = (prod[:, 0] + 1j * prod[:, 1]) / denominator
+    q_kept = (prod[:, 2] + 1j * prod[:, 3]) / denominator
+    estimates = _error_estimates(xi**2 * np.abs(h * q) ** 2, xi**2 * np.abs(h * q_kept) ** 2, wk, wg) if v else {}
+    return Solution(track, wheel, v, beam, numerics, m, force, theta @ force, theta,
+                    xi, wk, q, estimates, gauss_weights=wg, inverse_operator=a,
+                    support_force_factor=g, transfer=h)
 
 
-def _error_estimates(a, force, q, g, sleeper, xi, wk, wg, m):
-    """Relative error estimates of the ballast dissipation and the rail deflection.
+def _error_estimates(density, density_kept, wk, wg):
+    """Relative error estimates of the ballast dissipation E_b/c_b (eq 43).
 
     "quadrature": the 15-point Kronrod result against the embedded 7-point
-    Gauss one, both from the same nodes (an upper bound for the Kronrod error);
+    Gauss one, from the same nodes (an upper bound for the Kronrod error);
     "harmonics": the share of the dissipation carried by the contact-force
-    harmonics 3 N_t/4 < |m| <= N_t, or the share of the rail deflection under
-    the wheel carried by those harmonics, whichever is larger (above a sleeper
-    the Timoshenko deflection has a shear kink and its harmonics decay only as
-    1/m^2; against a reference with every truncation refined fourfold this
-    share matches the actual error of the deflection within a factor of two).
+    harmonics 3 N_t/4 < |m| <= N_t (the dissipation with them left out, against
+    the whole). Estimates of the other outputs: :func:`trackdeg.accuracy.output_errors`.
     """
-    theta_f = a * (force - (g * q)[:, None])
-    defl = [(w @ theta_f + (w @ theta_f)[::-1].conj()) / (2 * np.pi) for w in (wk, wg)]
-    density = xi**2 * np.abs(sleeper) ** 2
-    diss_k, diss_g = wk @ density, wg @ density
-    kept = np.where(np.abs(m) <= (3 * (m.size // 2)) // 4, force, 0)
-    share = (a @ kept) / (a @ force)
-    diss_h = wk @ (density * np.abs(share) ** 2)
-    scale = np.abs(defl[0]).max()
-    top = np.abs(m) > (3 * (m.size // 2)) // 4
-    kink = np.abs(defl[0][top]).sum() / scale
-    return {"quadrature": float(max(abs(diss_g - diss_k) / diss_k, np.abs(defl[1] - defl[0]).max() / scale)),
-            "harmonics": float(max(abs(diss_h - diss_k) / diss_k, kink))}
+    full = wk @ density
+    return {"quadrature": float(abs(wg @ density - full) / full),
+            "harmonics": float(abs(wk @ density_kept - full) / full)}
 
 
 _ADVICE = {"quadrature": "panels_per_zone", "harmonics": "max_frequency (or max_harmonics)"}
 
 
 def check_convergence(solution: Solution) -> None:
-    """Warn (ConvergenceWarning) for every error estimate above the tolerance."""
+    """Warn (ConvergenceWarning) for every error estimate of E_b/c_b above the tolerance."""
     tol = solution.numerics.tolerance
     for key, value in solution.error_estimates.items():
         if value > tol:
             warnings.warn(
-                f"{key} error estimate {value:.1e} exceeds tolerance {tol:g} at speed "
-                f"{solution.speed:g} m/s: raise Numerics.{_ADVICE.get(key, key)}",
+                f"energy_per_unit_damping: {key} error estimate {value:.1e} exceeds tolerance {tol:g} "
+                f"at speed {solution.speed:g} m/s: raise Numerics.{_ADVICE.get(key, key)}",
                 ConvergenceWarning, stacklevel=3)

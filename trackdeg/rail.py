@@ -49,6 +49,95 @@ def beam_operator(track: Track, beam: str, wavenumber, omega):
     return kag * k2 * bend / (bend + kag) - rho_a * w2
 
 
+def operator_coefficients(track: Track, beam: str, omega):
+    """Coefficients of 1/Lambda as a rational function of u = k^2 (eqs 17, 25, 26).
+
+    1/Lambda(k, omega) = (e u + d) / (c2 u^2 + c1 u + c0), u = k^2 [rad^2/m^2]:
+    Timoshenko e = EI, d = kAG - rho I omega^2, c2 = kAG EI,
+    c1 = -(kAG rho I + rho A EI) omega^2, c0 = -rho A omega^2 (kAG - rho I omega^2);
+    Euler-Bernoulli e = 0, d = 1, c2 = EI, c1 = 0, c0 = -rho A omega^2.
+
+    Parameters
+    ----------
+    track : Track
+    beam : {"timoshenko", "euler"}
+    omega : ndarray
+        Angular frequency [rad/s].
+
+    Returns
+    -------
+    e, d, c2, c1, c0 : float or ndarray
+    """
+    w2 = np.square(omega)
+    ei, rho_a = track.bending_stiffness, track.mass_per_length
+    if check_beam(beam) == "euler":
+        return 0.0, np.ones_like(w2), ei, np.zeros_like(w2), -rho_a * w2
+    kag, rho_i = track.shear_stiffness, track.rotary_inertia
+    d = kag - rho_i * w2
+    return ei, d, kag * ei, -(kag * rho_i + rho_a * ei) * w2, -rho_a * w2 * d
+
+
+def _lattice_sum(kappa, xi, ls):
+    """sum_p 1 / ((2 pi p / l_s - xi)^2 - kappa) in closed form, m^2.
+
+    = (l_s / 2r) sin(r l_s) / (cos(r l_s) - cos(xi l_s)), r = sqrt(kappa), from the
+    partial fractions of pi cot; for kappa < 0 (r = j s) the hyperbolic form
+    (l_s / 2s) (1 - t^2) / ((1 - t)^2 + 4 t sin^2(xi l_s / 2)), t = exp(-s l_s).
+    """
+    out = np.empty_like(kappa)
+    pos = kappa >= 0
+    r = np.sqrt(kappa[pos])
+    x = xi[pos] if np.ndim(xi) else xi
+    # cos A - cos B = 2 sin((B + A)/2) sin((B - A)/2), free of cancellation
+    den = 2 * np.sin((x + r) * ls / 2) * np.sin((x - r) * ls / 2)
+    out[pos] = ls * ls / 2 * np.sinc(r * ls / np.pi) / den
+    s = np.sqrt(-kappa[~pos])
+    x = xi[~pos] if np.ndim(xi) else xi
+    e1, e2 = -np.expm1(-s * ls), -np.expm1(-2 * s * ls)
+    t = np.exp(-s * ls)
+    out[~pos] = ls / 2 * e2 / (s * (e1 * e1 + 4 * t * np.sin(x * ls / 2) ** 2))
+    return out
+
+
+def floquet_sum(track: Track, beam: str, xi, omega):
+    """sum_p 1/Lambda(2 pi p / l_s - xi, omega) over all integers p, m/N (eq 30), closed form.
+
+    1/Lambda is rational in u = k^2 with the two real poles kappa_+ >= kappa_-
+    of the undamped free rail (:func:`operator_coefficients`), so the sum is
+    A_+ f(kappa_+) + A_- f(kappa_-), A_+- = (e kappa_+- + d) / (c2 (kappa_+- - kappa_-+)),
+    with the lattice sum f in closed form. Where the poles nearly coincide
+    (their gap below 1e-5 k^2 of the nearest harmonic, omega -> 0) the static limit sum_p (1/(EI k_p^4) + 1/(kAG k_p^2)) is used.
+
+    Parameters
+    ----------
+    xi : ndarray
+        xi [rad/m] (not a multiple of 2 pi / l_s).
+    omega : ndarray
+        Angular frequency [rad/s], same shape as ``xi``.
+    """
+    ls = track.sleeper_spacing
+    xi = np.asarray(xi, dtype=float)
+    omega = np.broadcast_to(np.asarray(omega, dtype=float), xi.shape)
+    e, d, c2, c1, c0 = operator_coefficients(track, beam, omega)
+    root = np.sqrt(c1 * c1 - 4 * c2 * c0)
+    zone = 2 * np.pi / ls
+    nearest = xi - zone * np.round(xi / zone)  # k of the harmonic nearest to resonance
+    static = root <= 1e-5 * c2 * nearest * nearest
+    q = 0.5 * (root - c1)
+    q = np.where(static, 1.0, q)
+    k_plus, k_minus = q / c2, c0 / q
+    gap = c2 * (k_plus - k_minus)
+    gap = np.where(static, 1.0, gap)
+    out = ((e * k_plus + d) * _lattice_sum(k_plus, xi, ls)
+           - (e * k_minus + d) * _lattice_sum(k_minus, xi, ls)) / gap
+    if np.any(static):
+        csc2 = 1 / np.maximum(np.sin(xi[static] * ls / 2) ** 2, 1e-100)  # finite at a lattice point
+        quartic = (ls / 2) ** 4 * (csc2 * csc2 - 2 * csc2 / 3) / track.bending_stiffness
+        shear = 0.0 if check_beam(beam) == "euler" else (ls / 2) ** 2 * csc2 / track.shear_stiffness
+        out[static] = quartic + shear
+    return out
+
+
 def greens_function(track: Track, beam: str, distance, omega):
     """Receptance of the free infinite rail to a unit harmonic point force, m/N.
 
