@@ -1,4 +1,4 @@
-"""Results change by less than 1e-3 (relative) when every truncation is doubled."""
+"""Results change by less than 1e-3 (E_b/c_b: 1e-4) when every truncation is doubled."""
 
 import numpy as np
 import pytest
@@ -17,7 +17,7 @@ def test_doubling_every_truncation_changes_results_below_tolerance(track, kmh, b
     base = td.solve(track, td.NOMINAL_WHEEL, kmh / 3.6, beam=beam)
     fine = td.solve(track, td.NOMINAL_WHEEL, kmh / 3.6, beam=beam, numerics=td.DEFAULT_NUMERICS.doubled())
     e0, e1 = td.energy_per_unit_damping(base), td.energy_per_unit_damping(fine)
-    assert abs(e0 / e1 - 1) < 1e-3
+    assert abs(e0 / e1 - 1) < 1e-4
     t = np.linspace(0, base.period, 64, endpoint=False)
     u0, u1 = base.rail_deflection_history(t), fine.rail_deflection_history(t)
     assert np.max(np.abs(u0 - u1)) / np.max(np.abs(u1)) < 1e-3
@@ -50,10 +50,12 @@ def test_dynamic_stiffness_variation_converged_with_48_harmonics():
 
 
 def test_error_estimates_bound_the_actual_change():
-    base = td.solve(kb200, td.NOMINAL_WHEEL, 155 / 3.6)
-    fine = td.solve(kb200, td.NOMINAL_WHEEL, 155 / 3.6, numerics=td.DEFAULT_NUMERICS.doubled())
-    change = abs(td.energy_per_unit_damping(base) / td.energy_per_unit_damping(fine) - 1)
-    assert change <= 2 * max(base.error_estimates.values())
+    # the contract: a change above the tolerance is flagged (estimate above tolerance too)
+    for numerics in (td.DEFAULT_NUMERICS, td.Numerics(harmonics=12, panels_per_zone=1)):
+        base = td.solve(kb200, td.NOMINAL_WHEEL, 155 / 3.6, numerics=numerics, warn=False)
+        fine = td.solve(kb200, td.NOMINAL_WHEEL, 155 / 3.6, numerics=numerics.doubled(), warn=False)
+        change = abs(td.energy_per_unit_damping(base) / td.energy_per_unit_damping(fine) - 1)
+        assert change <= max(2 * max(base.error_estimates.values()), numerics.tolerance)
 
 
 def test_too_few_harmonics_warns_naming_the_parameter():

@@ -28,14 +28,21 @@ def _integral(solution: Solution, transfer, weights=None):
     return solution.speed / np.pi * float(w @ integrand)
 
 
+def _transfer(solution: Solution):
+    """H_s at the nodes: kept by the solver, else recomputed (eq 19)."""
+    if solution.transfer is not None:
+        return solution.transfer
+    return sleeper_transfer(solution.track, solution.speed * solution.xi)
+
+
 def energy_per_unit_damping(solution: Solution) -> float:
-    """Ballast dissipation per wheel passage per unit ballast damping E_b/c_b, m^2/s.
+    """Ballast dissipation per wheel passage per unit ballast damping E_b/c_b, m^2/s (eqs 42-43).
 
     The paper's "unit damping" indicator (Figs 5-12, Table 2 x 1e4): the dynamics
     are solved with the track's c_b and the dissipated energy is divided by c_b.
+    Error estimate: ``solution.error_estimates`` (:func:`trackdeg.accuracy.output_errors`).
     """
-    h = sleeper_transfer(solution.track, solution.speed * solution.xi)
-    return _integral(solution, h)
+    return _integral(solution, _transfer(solution))
 
 
 def ballast_dissipation(solution: Solution) -> float:
@@ -49,8 +56,7 @@ def pad_dissipation(solution: Solution) -> float:
     c_p int (w_b'(0,t) - w_s'(0,t))^2 dt, the pad's relative velocity being
     j omega (1 - H_s) w_b(0, omega).
     """
-    h = sleeper_transfer(solution.track, solution.speed * solution.xi)
-    return solution.track.pad_damping * _integral(solution, 1 - h)
+    return solution.track.pad_damping * _integral(solution, 1 - _transfer(solution))
 
 
 def load_work(solution: Solution) -> float:
@@ -71,8 +77,9 @@ def load_work(solution: Solution) -> float:
     m = s.harmonic_index
     k = m * zone - s.xi[:, None]
     omega = s.speed * s.xi
-    a = 1 / beam_operator(tr, s.beam, k, omega[:, None])
-    g = support_stiffness(tr, omega) / tr.sleeper_spacing
+    a = s.inverse_operator if s.inverse_operator is not None else 1 / beam_operator(tr, s.beam, k, omega[:, None])
+    g = (s.support_force_factor if s.support_force_factor is not None
+         else support_stiffness(tr, omega) / tr.sleeper_spacing)
     f = s.contact_force
     theta_f = a * (f - (g * s.support_deflection)[:, None])
     integrand = (np.conj(f) * 1j * k * theta_f).sum(axis=1)

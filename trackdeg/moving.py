@@ -27,9 +27,9 @@ import numpy as np
 from threadpoolctl import ThreadpoolController
 
 from .parameters import NOMINAL_WHEEL, Track, Wheel
-from .quadrature import GAUSS_WEIGHTS, KRONROD_NODES, KRONROD_WEIGHTS, xi_grid  # noqa: F401
+from .quadrature import GAUSS_WEIGHTS, KRONROD_NODES, KRONROD_WEIGHTS, rail_poles, xi_grid  # noqa: F401
 from .rail import check_beam, critical_speed, floquet_sum, operator_coefficients
-from .supports import sleeper_transfer, support_stiffness
+from .supports import sleeper_transfer, support_parts
 
 SPEED_UNIT_WARNING = 120.0
 """Speeds above this (m/s, 432 km/h) warn that ``speed`` is in m/s, not km/h."""
@@ -47,6 +47,10 @@ def one_blas_thread():
     parallelism belongs one level up, over cases (:func:`trackdeg.sweep`).
     """
     return _blas().limit(limits=1)
+
+
+GAUSS_KRONROD_RATIO = 10.0
+"""|Gauss - Kronrod| / GAUSS_KRONROD_RATIO is the quadrature error estimate of E_b/c_b."""
 
 
 class ConvergenceWarning(UserWarning):
@@ -70,28 +74,38 @@ class Numerics:
     max_frequency : float
         Highest frequency, Hz, that the contact-force harmonics must cover.
     extra_zones : int
-        The Floquet sum in CO (eq 30) is kept exactly for
-        |m| <= N_t + extra_zones + 1 and its remainder is summed in closed form
-        (the large-wavenumber limit 1/(kAG k^2), a trigamma series); the
-        quadrature over xi = omega/v is panelled up to (N_t + extra_zones) 2 pi / l_s,
-        beyond which a mapped panel xi = Xi/t takes the rest to infinity.
+        The quadrature over xi = omega/v is panelled up to (N_t + extra_zones) 2 pi / l_s,
+        beyond which mapped panels xi = Xi/t take the rest to infinity. (The
+        Floquet sum over all harmonics in CO, eq 30, is exact, in closed form:
+        :func:`trackdeg.rail.floquet_sum`.)
     panels_per_zone : int
         Gauss-Kronrod (7/15) panels per Brillouin zone 2 pi / l_s.
     tail_panels : int
         Panels of the mapped tail.
     tolerance : float
-        Relative accuracy the defaults are shown to reach; a larger error
+        Relative accuracy of E_b/c_b the defaults are shown to reach (1e-4 over
+        random Table 1 designs, ``benchmarks/validate_fast_path.py``); a larger error
         estimate raises a :class:`ConvergenceWarning` naming what to increase.
+    waveform_tolerance : float
+        The same for the outputs read off the waveform over a period (contact force
+        range, dynamic stiffness variation, :mod:`trackdeg.accuracy`), which
+        converge as 1/N_t because of the Timoshenko shear kink above a sleeper.
+    breakpoints : bool
+        End panels also at the real poles of the free-rail terms 1/Lambda_m
+        (:func:`trackdeg.quadrature.rail_poles`), next to which the supported
+        track has its lightly damped resonances.
     """
 
     harmonics: int | None = None
-    min_harmonics: int = 32
+    min_harmonics: int = 24
     max_harmonics: int = 64
     max_frequency: float = 1500.0
     extra_zones: int = 3
-    panels_per_zone: int = 4
+    panels_per_zone: int = 3
     tail_panels: int = 4
-    tolerance: float = 1e-3
+    tolerance: float = 1e-4
+    waveform_tolerance: float = 1e-2
+    breakpoints: bool = True
 
     def __post_init__(self):
         names = ["min_harmonics", "max_harmonics", "extra_zones", "panels_per_zone", "tail_panels"]
@@ -101,10 +115,13 @@ class Numerics:
             value = getattr(self, name)
             if not isinstance(value, (int, np.integer)) or value < 1:
                 raise ValueError(f"{name} = {value!r} must be an integer >= 1")
+        if not isinstance(self.breakpoints, (bool, np.bool_)):
+            raise ValueError(f"breakpoints = {self.breakpoints!r} must be True or False")
         if not (math.isfinite(self.max_frequency) and self.max_frequency > 0):
             raise ValueError(f"max_frequency = {self.max_frequency!r} Hz must be > 0 Hz")
-        if not 0 < self.tolerance < 1:
-            raise ValueError(f"tolerance = {self.tolerance!r} must be in (0, 1)")
+        for name in ("tolerance", "waveform_tolerance"):
+            if not 0 < getattr(self, name) < 1:
+                raise ValueError(f"{name} = {getattr(self, name)!r} must be in (0, 1)")
 
     def harmonics_for(self, speed: float, sleeper_spacing: float) -> int:
         """N_t used at ``speed`` (m/s) on sleepers ``sleeper_spacing`` (m) apart."""
@@ -223,6 +240,31 @@ class Solution:
         phase = np.exp(1j * self.passing_frequency * np.multiply.outer(t, self.harmonic_index))
         return (phase @ coefficients).real
 
+    def sample_period(self, samples: int | None = None):
+        """One sleeper period sampled at ``samples`` equal steps, by inverse FFT.
+
+        Parameters
+        ----------
+        samples : int, optional
+            Number of instants t_j = j l_s / (v samples); default 16 (2 N_t + 1),
+            at least 2 N_t + 1.
+
+        Returns
+        -------
+        time : ndarray
+            t_j [s] (zeros at v = 0).
+        contact_force : ndarray
+            F_c(t_j) [N] (eq 9).
+        rail_deflection : ndarray
+            w_b(v t_j, t_j) [m] under the wheel.
+        """
+        n = samples or 16 * self.harmonic_index.size
+        if n < self.harmonic_index.size:
+            raise ValueError(f"samples = {n} must be >= 2 N_t + 1 = {self.harmonic_index.size}")
+        time = np.arange(n) * (self.period / n if self.speed else 0.0)
+        return (time, *(_uniform_series(c, self.harmonic_index, n)
+                         for c in (self.contact_force, self.rail_deflection)))
+
     def contact_force_history(self, time):
         """Contact force F_c(t), N, at times ``time`` (s); t = 0 with the wheel above a sleeper."""
         return self._series(self.contact_force, time)
@@ -259,21 +301,35 @@ class Solution:
         return (np.exp(1j * np.multiply.outer(t, omega)) @ spec).real / np.pi
 
 
+def _uniform_series(coefficients, m, samples):
+    """sum_m c_m exp(2 pi j m k / samples), k = 0..samples-1, real part (inverse FFT)."""
+    spectrum = np.zeros(samples, dtype=complex)
+    np.add.at(spectrum, m % samples, coefficients)
+    return np.fft.ifft(spectrum).real * samples
+
+
 def _inverse_operator(track, beam, xi, omega, m):
-    """a_m(xi) = 1/Lambda(2 pi m / l_s - xi, omega), real (nodes x harmonics), m/N (eqs 25-26, 30)."""
-    e, d, c2, c1, c0 = (np.asarray(c)[:, None] if np.ndim(c) else c
-                        for c in operator_coefficients(track, beam, omega))
-    u = (2 * np.pi / track.sleeper_spacing) * m - xi[:, None]
+    """a_m(xi) = 1/Lambda(2 pi m / l_s - xi, omega), real (nodes x harmonics), m/N (eqs 25-26, 30).
+
+    The rational form of :func:`trackdeg.rail.operator_coefficients` with the
+    wavenumber scaled so that no pass over the array is spent on constants:
+    Timoshenko, U = kAG k^2, a = (U + kAG d / EI) / ((U + kAG c1 / c2) U + kAG^2 c0 / c2);
+    Euler-Bernoulli, U = sqrt(EI) k^2, a = 1 / (U^2 + c0).
+    """
+    e, d, c2, c1, c0 = operator_coefficients(track, beam, omega)
+    scale = math.sqrt(track.shear_stiffness if e else math.sqrt(track.bending_stiffness))
+    u = np.subtract.outer(-scale * xi, (-scale * 2 * np.pi / track.sleeper_spacing) * m)
     np.multiply(u, u, out=u)
-    den = c2 * u
-    den += c1
+    if not e:
+        np.multiply(u, u, out=u)
+        u += c0[:, None]
+        return np.reciprocal(u, out=u)
+    kag = track.shear_stiffness
+    den = u + (kag / c2) * c1[:, None]
     den *= u
-    den += c0
-    if e:
-        u *= e
-        u += d
-        return np.divide(u, den, out=u)
-    return np.divide(d, den, out=den)
+    den += (kag * kag / c2) * c0[:, None]
+    u += (kag / e) * d[:, None]
+    return np.divide(u, den, out=u)
 
 
 def _theta(a, s, weights):
@@ -342,12 +398,13 @@ def solve(track: Track, wheel: Wheel = NOMINAL_WHEEL, speed: float = 0.0, *,
 def _solve(track, wheel, v, beam, numerics):
     n = numerics.harmonics_for(v, track.sleeper_spacing)
     m = np.arange(-n, n + 1)
-    xi, wk, wg = xi_grid(track.sleeper_spacing, n + numerics.extra_zones,
-                         numerics.panels_per_zone, numerics.tail_panels)
+    zones = n + numerics.extra_zones
+    poles = rail_poles(track, beam, v, zones) if numerics.breakpoints else None
+    xi, wk, wg = xi_grid(track.sleeper_spacing, zones, numerics.panels_per_zone, numerics.tail_panels, poles)
     omega = v * xi
     a = _inverse_operator(track, beam, xi, omega, m)
-    g = support_stiffness(track, omega) / track.sleeper_spacing
-    h = sleeper_transfer(track, omega)
+    g, h = support_parts(track, omega)
+    g /= track.sleeper_spacing
     denominator = 1 + g * floquet_sum(track, beam, xi, omega)
     theta = _theta(a, g / denominator, wk)
     force = _contact_force(theta, wheel, v * 2 * np.pi / track.sleeper_spacing, m)
@@ -366,17 +423,27 @@ def _error_estimates(density, density_kept, wk, wg):
     """Relative error estimates of the ballast dissipation E_b/c_b (eq 43).
 
     "quadrature": the 15-point Kronrod result against the embedded 7-point
-    Gauss one, from the same nodes (an upper bound for the Kronrod error);
+    Gauss one, from the same nodes, divided by GAUSS_KRONROD_RATIO: the Kronrod
+    rule is far more accurate than the Gauss rule, and over random Table 1
+    designs this scaled difference bounds the change on doubling every
+    truncation (``benchmarks/validate_fast_path.py``);
     "harmonics": the share of the dissipation carried by the contact-force
     harmonics 3 N_t/4 < |m| <= N_t (the dissipation with them left out, against
     the whole). Estimates of the other outputs: :func:`trackdeg.accuracy.output_errors`.
     """
     full = wk @ density
-    return {"quadrature": float(abs(wg @ density - full) / full),
+    return {"quadrature": float(abs(wg @ density - full) / full) / GAUSS_KRONROD_RATIO,
             "harmonics": float(abs(wk @ density_kept - full) / full)}
 
 
-_ADVICE = {"quadrature": "panels_per_zone", "harmonics": "max_frequency (or max_harmonics)"}
+def harmonics_advice(solution: Solution) -> str:
+    """The Numerics field to raise when the harmonics do not suffice."""
+    nu, n = solution.numerics, solution.harmonic_index.size // 2
+    if nu.harmonics is not None:
+        return "harmonics"
+    if solution.speed > 0 and n == max(nu.max_harmonics, nu.min_harmonics):
+        return "max_harmonics (N_t is capped at this speed)"
+    return "max_frequency (or min_harmonics)"
 
 
 def check_convergence(solution: Solution) -> None:
@@ -384,7 +451,8 @@ def check_convergence(solution: Solution) -> None:
     tol = solution.numerics.tolerance
     for key, value in solution.error_estimates.items():
         if value > tol:
+            field = "panels_per_zone" if key == "quadrature" else harmonics_advice(solution)
             warnings.warn(
                 f"energy_per_unit_damping: {key} error estimate {value:.1e} exceeds tolerance {tol:g} "
-                f"at speed {solution.speed:g} m/s: raise Numerics.{_ADVICE.get(key, key)}",
-                ConvergenceWarning, stacklevel=3)
+                f"at speed {solution.speed:g} m/s (N_t = {solution.harmonic_index.size // 2}): "
+                f"raise Numerics.{field}", ConvergenceWarning, stacklevel=3)

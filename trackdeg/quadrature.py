@@ -11,6 +11,7 @@ estimate.
 from __future__ import annotations
 
 import functools
+import math
 
 import numpy as np
 
@@ -38,8 +39,7 @@ def _panels(edges):
             (half * GAUSS_WEIGHTS).ravel())
 
 
-@functools.lru_cache(maxsize=64)
-def xi_grid(sleeper_spacing: float, zones: int, panels_per_zone: int, tail_panels: int):
+def xi_grid(sleeper_spacing: float, zones: int, panels_per_zone: int, tail_panels: int, breakpoints=None):
     """Nodes xi > 0 (rad/m) with their Kronrod and embedded Gauss weights (rad/m).
 
     Parameters
@@ -52,13 +52,29 @@ def xi_grid(sleeper_spacing: float, zones: int, panels_per_zone: int, tail_panel
         Equal panels per zone.
     tail_panels : int
         Panels over t = xi_max / xi in (0, 1], d(xi) = xi_max / t^2 dt.
+    breakpoints : ndarray, optional
+        Further panel edges in (0, xi_max) [rad/m], e.g. :func:`rail_poles`.
 
     Returns
     -------
     xi, kronrod, gauss : ndarray (read-only)
     """
+    if breakpoints is None or len(breakpoints) == 0:
+        return _uniform_grid(sleeper_spacing, zones, panels_per_zone, tail_panels)
     xi_max = zones * 2 * np.pi / sleeper_spacing
-    xi, wk, wg = _panels(np.linspace(0.0, xi_max, zones * panels_per_zone + 1))
+    edges = np.union1d(np.linspace(0.0, xi_max, zones * panels_per_zone + 1), breakpoints)
+    keep = np.diff(edges, prepend=-1.0) > 1e-3 * xi_max / (zones * panels_per_zone)
+    keep[-1] = True
+    edges = edges[keep]
+    head = _panels(edges)
+    tail = _uniform_grid(sleeper_spacing, zones, 1, tail_panels, head=False)
+    return tuple(np.concatenate([h, t]) for h, t in zip(head, tail))
+
+
+@functools.lru_cache(maxsize=64)
+def _uniform_grid(sleeper_spacing, zones, panels_per_zone, tail_panels, head=True):
+    xi_max = zones * 2 * np.pi / sleeper_spacing
+    xi, wk, wg = _panels(np.linspace(0.0, xi_max, zones * panels_per_zone + 1 if head else 1))
     t, tk, tg = _panels(np.linspace(0.0, 1.0, tail_panels + 1))
     jac = xi_max / t**2
     xi = np.concatenate([xi, xi_max / t])
@@ -67,3 +83,41 @@ def xi_grid(sleeper_spacing: float, zones: int, panels_per_zone: int, tail_panel
     for arr in (xi, wk, wg):
         arr.flags.writeable = False
     return xi, wk, wg
+
+
+def rail_poles(track, beam: str, speed: float, zones: int):
+    """Real poles xi in (0, zones 2 pi / l_s) of the a_p = 1/Lambda(2 pi p / l_s - xi, v xi), rad/m.
+
+    There the free rail's bending wave (eqs 25-26) is in resonance with the
+    moving load's harmonic p; the supported track has a lightly damped
+    resonance next to each, which panels ending at the poles resolve. For
+    p = 0..zones the condition Lambda = 0 is a quartic in xi (see
+    :func:`trackdeg.rail.operator_coefficients` with u = (2 pi p / l_s - xi)^2,
+    omega = v xi) with two real roots xi = 2 pi p / l_s -+ k(v xi), k the free
+    bending wavenumber: found by Newton's method from the Euler-Bernoulli
+    roots, for all p at once; p = 0 has the one root xi = v sqrt(rho A / EI) (Euler).
+    """
+    if speed == 0:
+        return np.empty(0)
+    z = 2 * np.pi / track.sleeper_spacing
+    v2 = speed * speed
+    ei, rho_a = track.bending_stiffness, track.mass_per_length
+    if beam == "euler":
+        c2, beta, gamma, delta = ei, 0.0, 0.0, rho_a * v2
+    else:
+        kag, rho_i = track.shear_stiffness, track.rotary_inertia
+        c2, beta = kag * ei, (kag * rho_i + rho_a * ei) * v2
+        gamma, delta = rho_a * rho_i * v2 * v2, rho_a * kag * v2
+    # Lambda = 0 with u = (p z - xi)^2 is A4 xi^4 + A3 xi^3 + A2 xi^2 + A1 xi + A0 = 0
+    p = np.repeat(np.arange(1.0, zones + 1), 2) * z
+    a4, a3 = c2 - beta + gamma, (2 * beta - 4 * c2) * p
+    a2, a1, a0 = (6 * c2 - beta) * p**2 - delta, -4 * c2 * p**3, c2 * p**4
+    c = (rho_a * v2 / ei) ** 0.25  # Euler: p z - xi = -+ c sqrt(xi)
+    root = (np.sqrt(c * c + 4 * p) + np.tile([-c, c], zones)) / 2
+    xi = root * root
+    for _ in range(10):
+        f = (((a4 * xi + a3) * xi + a2) * xi + a1) * xi + a0
+        df = ((4 * a4 * xi + 3 * a3) * xi + 2 * a2) * xi + a1
+        xi = xi - f / df
+    first = math.sqrt(delta / a4)
+    return np.sort(np.concatenate([[first], xi[(xi > 0) & (xi < zones * z)]]))

@@ -84,19 +84,32 @@ def _lattice_sum(kappa, xi, ls):
     partial fractions of pi cot; for kappa < 0 (r = j s) the hyperbolic form
     (l_s / 2s) (1 - t^2) / ((1 - t)^2 + 4 t sin^2(xi l_s / 2)), t = exp(-s l_s).
     """
+    pos = kappa > 0
+    if pos.all():
+        return _lattice_sum_positive(kappa, xi, ls)
+    if not pos.any():
+        return _lattice_sum_negative(kappa, xi, ls)
     out = np.empty_like(kappa)
-    pos = kappa >= 0
-    r = np.sqrt(kappa[pos])
-    x = xi[pos] if np.ndim(xi) else xi
-    # cos A - cos B = 2 sin((B + A)/2) sin((B - A)/2), free of cancellation
-    den = 2 * np.sin((x + r) * ls / 2) * np.sin((x - r) * ls / 2)
-    out[pos] = ls * ls / 2 * np.sinc(r * ls / np.pi) / den
-    s = np.sqrt(-kappa[~pos])
-    x = xi[~pos] if np.ndim(xi) else xi
-    e1, e2 = -np.expm1(-s * ls), -np.expm1(-2 * s * ls)
-    t = np.exp(-s * ls)
-    out[~pos] = ls / 2 * e2 / (s * (e1 * e1 + 4 * t * np.sin(x * ls / 2) ** 2))
+    out[pos] = _lattice_sum_positive(kappa[pos], xi[pos], ls)
+    out[~pos] = _lattice_sum_negative(kappa[~pos], xi[~pos], ls)
     return out
+
+
+def _lattice_sum_positive(kappa, xi, ls):
+    r = np.sqrt(kappa)
+    # cos A - cos B = 2 sin((B + A)/2) sin((B - A)/2), free of cancellation
+    den = np.sin((xi + r) * (ls / 2)) * np.sin((xi - r) * (ls / 2))
+    den *= 4 * r
+    return ls * np.sin(r * ls) / den
+
+
+def _lattice_sum_negative(kappa, xi, ls):
+    s = np.sqrt(-kappa)
+    e1 = -np.expm1(-s * ls)  # 1 - t, t = exp(-s l_s), accurate for small s
+    t = 1 - e1
+    den = e1 * e1 + 4 * t * np.sin(xi * (ls / 2)) ** 2
+    den *= 2 * s
+    return ls * e1 * (1 + t) / den
 
 
 def floquet_sum(track: Track, beam: str, xi, omega):
@@ -128,8 +141,9 @@ def floquet_sum(track: Track, beam: str, xi, omega):
     k_plus, k_minus = q / c2, c0 / q
     gap = c2 * (k_plus - k_minus)
     gap = np.where(static, 1.0, gap)
-    out = ((e * k_plus + d) * _lattice_sum(k_plus, xi, ls)
-           - (e * k_minus + d) * _lattice_sum(k_minus, xi, ls)) / gap
+    with np.errstate(invalid="ignore", divide="ignore"):  # static nodes are replaced below
+        out = ((e * k_plus + d) * _lattice_sum(k_plus, xi, ls)
+               - (e * k_minus + d) * _lattice_sum(k_minus, xi, ls)) / gap
     if np.any(static):
         csc2 = 1 / np.maximum(np.sin(xi[static] * ls / 2) ** 2, 1e-100)  # finite at a lattice point
         quartic = (ls / 2) ** 4 * (csc2 * csc2 - 2 * csc2 / 3) / track.bending_stiffness

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from .moving import Solution, one_blas_thread
@@ -68,23 +70,28 @@ def static_stiffness(track: Track, position: float = 0.0, *, beam: str = "timosh
     return 1.0 / static_deflection(track, 1.0, position, beam=beam, sleepers=sleepers)
 
 
+@functools.lru_cache(maxsize=256)
+def midspan_static_stiffness(track: Track, beam: str = "timoshenko") -> float:
+    """k_st,min of eq (56): the static stiffness at midspan [N/m], cached per track."""
+    return static_stiffness(track, track.sleeper_spacing / 2, beam=beam)
+
+
 def dynamic_stiffness(solution: Solution, samples: int | None = None):
     """Dynamic track stiffness over one sleeper-passing period (eqs 53-55), N/m.
 
     Returns ``(time, k_dyn1, k_dyn2)``: k_dyn1 = Q / w_b(vt, t) (eq 54) and
     k_dyn2 = F_c(t) / w_b(vt, t) (eq 55), sampled at ``samples`` instants of one
-    period (default 16 (2 N_t + 1), enough to resolve every harmonic).
+    period (default 16 (2 N_t + 1), enough to resolve every harmonic), by inverse FFT.
+    Error estimate: :func:`trackdeg.accuracy.output_errors`.
     """
     if solution.speed == 0:
         raise ValueError("speed = 0: the dynamic stiffness needs a moving load (speed > 0 m/s)")
-    n = samples or 16 * solution.harmonic_index.size
-    t = np.linspace(0.0, solution.period, n, endpoint=False)
-    u = solution.rail_deflection_history(t)
-    return t, solution.wheel.wheel_load / u, solution.contact_force_history(t) / u
+    t, force, u = solution.sample_period(samples)
+    return t, solution.wheel.wheel_load / u, force / u
 
 
 def dynamic_stiffness_variation(solution: Solution, samples: int | None = None):
     """(max - min) of k_dyn1 and k_dyn2 over a period, in % of k_st at midspan (eq 56)."""
     _, k1, k2 = dynamic_stiffness(solution, samples)
-    k_min = static_stiffness(solution.track, solution.track.sleeper_spacing / 2, beam=solution.beam)
+    k_min = midspan_static_stiffness(solution.track, solution.beam)
     return float(100 * np.ptp(k1) / k_min), float(100 * np.ptp(k2) / k_min)

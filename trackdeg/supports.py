@@ -29,3 +29,10 @@ def sleeper_transfer(track: Track, omega):
     """Sleeper displacement per rail displacement at the support, 1 (eq 19)."""
     pad, ballast, sleeper = _parts(track, omega)
     return pad / (sleeper + pad + ballast)
+
+
+def support_parts(track: Track, omega):
+    """(support stiffness G [N/m], sleeper transfer H_s [1]) together (eqs 19, 22)."""
+    pad, ballast, sleeper = _parts(track, omega)
+    transfer = pad / (sleeper + pad + ballast)
+    return transfer * (sleeper + ballast), transfer

@@ -1,0 +1,105 @@
+"""Error estimates of every output of the moving-load solution, and their warnings.
+
+The solver estimates the error of E_b/c_b itself (:attr:`Solution.error_estimates`).
+The outputs taken from the time waveform over one sleeper period, the contact
+force range and the dynamic stiffness (eqs 9, 53-56), converge more slowly:
+the Timoshenko rail's shear kink above a sleeper makes the harmonics of the
+deflection and the contact force decay as 1/m^2, so a peak converges as 1/N_t.
+Their estimate is the change of the output when the harmonics K < |m| <= N_t
+are left out (K = N_t/2 and 3 N_t/4, the larger change, times a safety factor);
+for a 1/m^2 series the share beyond N_t/2 equals the part beyond N_t.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+
+from .moving import ConvergenceWarning, Solution, _uniform_series, harmonics_advice
+from .stiffness import midspan_static_stiffness
+
+WAVEFORM_SAFETY = 2.0
+"""Safety factor on the waveform estimates (see ``benchmarks/validate_fast_path.py``)."""
+ENERGY_OUTPUTS = ("energy_per_unit_damping", "ballast_energy")
+WAVEFORM_OUTPUTS = ("contact_force_range", "contact_force_amplitude",
+                    "dynamic_stiffness_variation_1", "dynamic_stiffness_variation_2")
+OUTPUTS = ENERGY_OUTPUTS + WAVEFORM_OUTPUTS
+"""Outputs with an error estimate (names of :data:`trackdeg.parametric.VARIABLES`)."""
+
+
+def _waveforms(solution: Solution, samples: int | None, keep: int | None = None):
+    """(F_c(t_j), w_b(t_j)) over one period with the harmonics |m| <= ``keep``."""
+    m = solution.harmonic_index
+    n = samples or 16 * m.size
+    mask = slice(None) if keep is None else np.abs(m) <= keep
+    return tuple(_uniform_series(c[mask], m[mask], n) for c in (solution.contact_force, solution.rail_deflection))
+
+
+def _waveform_outputs(solution: Solution, force, deflection) -> dict:
+    """Contact force range and amplitude [N], dynamic stiffness variations [%] (eqs 53-56)."""
+    span = float(np.ptp(force))
+    q = solution.wheel.wheel_load
+    k_min = midspan_static_stiffness(solution.track, solution.beam)
+    return {"contact_force_range": span, "contact_force_amplitude": span / 2,
+            "dynamic_stiffness_variation_1": float(100 * np.ptp(q / deflection) / k_min),
+            "dynamic_stiffness_variation_2": float(100 * np.ptp(force / deflection) / k_min)}
+
+
+def waveform_outputs(solution: Solution, samples: int | None = None) -> dict:
+    """The outputs taken from one period of the waveform, from one inverse FFT.
+
+    Returns
+    -------
+    dict
+        contact_force_range [N], contact_force_amplitude [N] (half the range),
+        dynamic_stiffness_variation_1/_2 [% of k_st at midspan] (eq 56);
+        zero at v = 0.
+    """
+    if solution.speed == 0:
+        return dict.fromkeys(WAVEFORM_OUTPUTS, 0.0)
+    return _waveform_outputs(solution, *_waveforms(solution, samples))
+
+
+def output_errors(solution: Solution, outputs=OUTPUTS, samples: int | None = None) -> dict:
+    """Relative error estimate of each output in ``outputs``, 1.
+
+    E_b/c_b and the ballast energy: the largest of the solver's estimates
+    (quadrature, harmonics). The waveform outputs:
+    WAVEFORM_SAFETY max_K |X(N_t) - X(K)| / |X(N_t)| over K = N_t/2 and 3 N_t/4,
+    X(K) the output from the harmonics |m| <= K (see the module docstring).
+    """
+    unknown = set(outputs) - set(OUTPUTS)
+    if unknown:
+        raise ValueError(f"no error estimate for {sorted(unknown)}; valid: {list(OUTPUTS)}")
+    out = {}
+    energy = max(solution.error_estimates.values(), default=0.0)
+    out.update({k: energy for k in outputs if k in ENERGY_OUTPUTS})
+    wave = [k for k in outputs if k in WAVEFORM_OUTPUTS]
+    if wave and solution.speed > 0:
+        n = solution.harmonic_index.size // 2
+        full = _waveform_outputs(solution, *_waveforms(solution, samples))
+        cut = [_waveform_outputs(solution, *_waveforms(solution, samples, k)) for k in (n // 2, (3 * n) // 4)]
+        out.update({k: WAVEFORM_SAFETY * max(abs(full[k] - c[k]) for c in cut) / abs(full[k]) if full[k] else 0.0
+                    for k in wave})
+    elif wave:
+        out.update(dict.fromkeys(wave, 0.0))
+    return {k: float(out[k]) for k in outputs}
+
+
+def check_outputs(solution: Solution, errors: dict) -> None:
+    """Warn (ConvergenceWarning) for each output whose error estimate exceeds its tolerance.
+
+    E_b/c_b and the ballast energy against ``Numerics.tolerance``, the waveform
+    outputs against ``Numerics.waveform_tolerance``; the message names the
+    output and the Numerics field to raise.
+    """
+    nu = solution.numerics
+    n = solution.harmonic_index.size // 2
+    field = harmonics_advice(solution)
+    for name, err in errors.items():
+        tol = nu.tolerance if name in ENERGY_OUTPUTS else nu.waveform_tolerance
+        if err > tol:
+            warnings.warn(f"{name}: error estimate {err:.1e} exceeds tolerance {tol:g} at speed "
+                          f"{solution.speed:g} m/s (N_t = {n}): raise Numerics.{field}",
+                          ConvergenceWarning, stacklevel=2)
