@@ -19,7 +19,7 @@ import numpy as np
 from .moving import ConvergenceWarning, Solution, _uniform_series, harmonics_advice
 from .stiffness import midspan_static_stiffness
 
-WAVEFORM_SAFETY = 2.0
+WAVEFORM_SAFETY = 3.0
 """Safety factor on the waveform estimates (see ``benchmarks/validate_fast_path.py``)."""
 ENERGY_OUTPUTS = ("energy_per_unit_damping", "ballast_energy")
 WAVEFORM_OUTPUTS = ("contact_force_range", "contact_force_amplitude",
