@@ -6,6 +6,7 @@ moving unsprung wheel mass, after Sadri & Steenbergen (2018), J. Sound Vib.
 419, 281-301. SI units throughout.
 """
 
+from .accuracy import check_outputs, output_errors, waveform_outputs
 from .energy import (EnergyBalance, ballast_dissipation, energy_balance, energy_per_unit_damping,
                      load_work, pad_dissipation)
 from .moving import DEFAULT_NUMERICS, ConvergenceWarning, Numerics, Solution, check_speed, solve

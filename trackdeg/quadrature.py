@@ -115,7 +115,7 @@ def rail_poles(track, beam: str, speed: float, zones: int):
     c = (rho_a * v2 / ei) ** 0.25  # Euler: p z - xi = -+ c sqrt(xi)
     root = (np.sqrt(c * c + 4 * p) + np.tile([-c, c], zones)) / 2
     xi = root * root
-    for _ in range(10):
+    for _ in range(6):
         f = (((a4 * xi + a3) * xi + a2) * xi + a1) * xi + a0
         df = ((4 * a4 * xi + 3 * a3) * xi + 2 * a2) * xi + a1
         xi = xi - f / df
