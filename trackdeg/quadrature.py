@@ -120,4 +120,6 @@ def rail_poles(track, beam: str, speed: float, zones: int):
         df = ((4 * a4 * xi + 3 * a3) * xi + 2 * a2) * xi + a1
         xi = xi - f / df
     first = math.sqrt(delta / a4)
-    return np.sort(np.concatenate([[first], xi[(xi > 0) & (xi < zones * z)]]))
+    poles = np.concatenate([[first], xi[(xi > 0) & (xi < zones * z)]])
+    # snapped to 1e-9 of a zone: a speed that differs in the last bit (km/h or m/s) gives the same panels
+    return np.sort(np.round(poles / (1e-9 * z)) * (1e-9 * z))
