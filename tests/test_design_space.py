@@ -13,8 +13,9 @@ import pytest
 import xarray as xr
 
 import trackdeg as td
-from trackdeg import cli, design_space
+from trackdeg import cli
 from trackdeg.io import load_results
+from trackdeg.sweeps import executors, parts_directory
 
 
 RTOL = 1e-12  # not bitwise: summation order may depend on memory alignment
@@ -23,7 +24,7 @@ RTOL = 1e-12  # not bitwise: summation order may depend on memory alignment
 def single(speed, outputs=("energy_per_unit_damping",), numerics=td.DEFAULT_NUMERICS, **values):
     """One case, evaluated directly (every solve runs BLAS on one thread, as in a sweep)."""
     track, wheel = td.with_parameters(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, **values)
-    return design_space._evaluate_case(track, wheel, speed, outputs, "timoshenko", numerics)
+    return list(td.evaluate(track, wheel, speed, outputs, beam="timoshenko", numerics=numerics, warn=False).values())
 
 
 def test_grid_equals_single_cases():
@@ -96,7 +97,7 @@ SLOW_NUMERICS = "td.Numerics(harmonics=100)"  # ~0.1 s a case: slow enough to ki
 
 def test_resume_after_kill(tmp_path, monkeypatch):
     store = tmp_path / "sweep.nc"
-    parts = design_space.parts_directory(store)
+    parts = parts_directory(store)
     script = textwrap.dedent(f"""
         import trackdeg as td
         td.sweep(numerics={SLOW_NUMERICS}, client="serial", store={str(store)!r}, progress=False, **{SLOW!r})
@@ -116,8 +117,8 @@ def test_resume_after_kill(tmp_path, monkeypatch):
     assert 2 <= finished < 10
 
     calls = []
-    original = design_space._evaluate_chunk
-    monkeypatch.setattr(design_space, "_evaluate_chunk", lambda *a: calls.append(a[0]) or original(*a))
+    original = executors.evaluate_chunk
+    monkeypatch.setattr(executors, "evaluate_chunk", lambda *a: calls.append(a[0]) or original(*a))
     resumed = td.sweep(numerics=td.Numerics(harmonics=100), client="serial", store=store, **SLOW)
     assert len(calls) == 10 - finished  # only the missing chunks were computed
     assert store.exists() and not parts.exists()
@@ -135,7 +136,7 @@ def test_resume_after_kill(tmp_path, monkeypatch):
 
 def test_store_of_another_sweep(tmp_path):
     store = tmp_path / "s.nc"
-    parts = design_space.parts_directory(store)
+    parts = parts_directory(store)
     parts.mkdir()
     (parts / "manifest.json").write_text('{"signature": "other"}')
     with pytest.raises(ValueError, match="different sweep"):

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import trackdeg as td
-from trackdeg import sensitivity as se
+from trackdeg.sweeps import sensitivity as se
 
 
 def test_ishigami_recovered():

@@ -18,9 +18,8 @@ from .receptance import (first_resonance, pinned_pinned_closed_form, pinned_pinn
                          receptance)
 from .stiffness import dynamic_stiffness, dynamic_stiffness_variation, static_deflection, static_stiffness
 from .supports import sleeper_transfer, support_stiffness
-from .parametric import LEVELS, design_variants, evaluate, one_at_a_time, parameter_grid, speed_sweep
-from .design_space import sweep
-from .sensitivity import design_factors, design_sobol, sobol, sobol_indices
+from .sweeps import (LEVELS, design_factors, design_sobol, design_variants, evaluate, one_at_a_time,
+                     parameter_grid, sobol, sobol_indices, speed_sweep, sweep)
 
 try:
     from importlib.metadata import version as _version

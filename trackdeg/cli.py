@@ -1,43 +1,58 @@
-"""Command line: ``trackdeg energy``, ``trackdeg stiffness`` (JSON output) and ``trackdeg sweep`` (NetCDF)."""
+"""Command line: ``trackdeg energy``, ``trackdeg stiffness`` (JSON output) and ``trackdeg sweep`` (NetCDF).
+
+Each subcommand is a pair of functions, one adding its arguments and one
+running it and returning a JSON-able dict, registered in :data:`SUBCOMMANDS`.
+"""
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
+import math
+import os
 import sys
 import warnings
 
 from .energy import energy_per_unit_damping
-from .moving import solve
+from .moving import DEFAULT_NUMERICS, Numerics, solve
 from .parameters import NOMINAL_TRACK, NOMINAL_WHEEL, parameters_dict, with_parameters
-from .rail import BEAMS
+from .rail import BEAMS, critical_speed
 from .stiffness import static_stiffness
 
+MAX_COUNT = 1_000_000
+"""Largest COUNT of a START:STOP:COUNT range."""
 
+
+class NotFiniteResult(Exception):
+    """The model returned NaN or an infinity (the inputs are outside what it can compute)."""
+
+
+# --------------------------------------------------------------------------- arguments
 def _assignment(text: str):
     name, sep, value = text.partition("=")
     if not sep:
-        raise argparse.ArgumentTypeError(f"--set expects NAME=VALUE, got {text!r}")
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
     try:
         return name.strip(), float(value)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"--set {name}: {value!r} is not a number (SI units)") from None
+        raise argparse.ArgumentTypeError(f"{name}: {value!r} is not a number (SI units)") from None
 
 
-def _parser():
-    p = argparse.ArgumentParser(prog="trackdeg", description=__doc__)
-    sub = p.add_subparsers(dest="command", required=True)
-    for name, helptext in (("energy", "ballast dissipation per wheel passage"),
-                           ("stiffness", "static track stiffness")):
-        s = sub.add_parser(name, help=helptext)
-        s.add_argument("--beam", choices=BEAMS, default="timoshenko")
-        s.add_argument("--set", type=_assignment, action="append", default=[], metavar="NAME=VALUE",
-                       help="set a track or wheel parameter, SI units (e.g. ballast_stiffness=100e6)")
-        s.add_argument("--json", action="store_true", help="print JSON (the only output format)")
-        if name == "energy":
-            s.add_argument("--speed-kmh", type=float, nargs="+", required=True, help="train speeds, km/h")
-    _add_sweep_parser(sub)
-    return p
+def _numerics_assignment(text: str):
+    name, sep, value = text.partition("=")
+    name = name.strip()
+    fields = {f.name: f for f in dataclasses.fields(Numerics)}
+    if not sep or name not in fields:
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE with NAME one of {sorted(fields)}; got {text!r}")
+    if name == "harmonics" and value.strip().lower() == "none":
+        return name, None
+    kind = float if name in ("max_frequency", "tolerance") else int
+    try:
+        return name, kind(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{name}: {value!r} is not {'a number' if kind is float else 'an integer'}"
+                                         ) from None
 
 
 def _range(text: str):
@@ -60,6 +75,8 @@ def _range(text: str):
         if count < 1 or (count == 1 and start != stop):
             raise argparse.ArgumentTypeError(
                 f"range {text!r}: COUNT must be >= 2 (or 1 with START = STOP); both ends are included")
+        if count > MAX_COUNT:
+            raise argparse.ArgumentTypeError(f"range {text!r}: COUNT must be at most {MAX_COUNT:,}")
         return [float(x) for x in np.linspace(start, stop, count)]
     try:
         values = [float(x) for x in text.split(",") if x.strip()]
@@ -77,20 +94,91 @@ def _range_assignment(text: str):
     return name.strip(), _range(value)
 
 
-def _add_sweep_parser(sub):
-    from .design_space import OUTPUTS
+def _design_arguments(s, numerics=True):
+    s.add_argument("--beam", choices=BEAMS, default="timoshenko")
+    s.add_argument("--set", type=_assignment, action="append", default=[], metavar="NAME=VALUE",
+                   help="set a track or wheel parameter, SI units (e.g. ballast_stiffness=100e6)")
+    if numerics:
+        s.add_argument("--numerics", type=_numerics_assignment, action="append", default=[], metavar="NAME=VALUE",
+                       help="set a truncation of trackdeg.Numerics (e.g. max_frequency=3000)")
+
+
+def _unique(pairs, option):
+    names = [n for n, _ in pairs]
+    repeated = sorted({n for n in names if names.count(n) > 1})
+    if repeated:
+        raise ValueError(f"parameter(s) {repeated} given more than once ({option})")
+    return dict(pairs)
+
+
+def _design(args, swept=()):
+    fixed = _unique(args.set + [(n, None) for n, _ in swept], "--set / --set-range")
+    if {"speed", "speed_kmh"} & set(fixed):
+        raise ValueError("give the speed with --speed-kmh, not --set/--set-range")
+    track, wheel = with_parameters(NOMINAL_TRACK, NOMINAL_WHEEL, **dict(args.set))
+    numerics = DEFAULT_NUMERICS
+    if getattr(args, "numerics", None):
+        numerics = dataclasses.replace(DEFAULT_NUMERICS, **_unique(args.numerics, "--numerics"))
+    return track, wheel, numerics
+
+
+def _check_speeds_kmh(track, beam, speeds_kmh):
+    """Speeds in km/h, refused in km/h: negative, non-finite or at/above the critical speed."""
+    v_cr = critical_speed(track, beam) * 3.6
+    for kmh in speeds_kmh:
+        if not (math.isfinite(kmh) and kmh >= 0):
+            raise ValueError(f"speed = {kmh:g} km/h is out of range: it must be finite and >= 0 km/h")
+        if kmh >= v_cr:
+            raise ValueError(f"speed = {kmh:g} km/h is at or above the critical speed of this track "
+                             f"({v_cr:.0f} km/h); valid range: 0 <= speed < {v_cr:.0f} km/h")
+
+
+# --------------------------------------------------------------------------- subcommands
+def _energy_parser(sub):
+    s = sub.add_parser("energy", help="ballast dissipation per wheel passage")
+    _design_arguments(s)
+    s.add_argument("--speed-kmh", type=float, nargs="+", required=True, help="train speeds, km/h")
+    s.add_argument("--json", action="store_true", help=argparse.SUPPRESS)  # JSON is the only format
+
+
+def _energy(args) -> dict:
+    track, wheel, numerics = _design(args)
+    _check_speeds_kmh(track, args.beam, args.speed_kmh)
+    e = [energy_per_unit_damping(solve(track, wheel, kmh / 3.6, beam=args.beam, numerics=numerics))
+         for kmh in args.speed_kmh]
+    return {"beam": args.beam, "speed_kmh": args.speed_kmh, "energy_per_unit_damping": e,
+            "energy": [x * track.ballast_damping for x in e], "parameters": parameters_dict(track, wheel),
+            "numerics": dataclasses.asdict(numerics)}
+
+
+def _stiffness_parser(sub):
+    s = sub.add_parser("stiffness", help="static track stiffness")
+    _design_arguments(s, numerics=False)
+    s.add_argument("--json", action="store_true", help=argparse.SUPPRESS)
+
+
+def _stiffness(args) -> dict:
+    track, wheel, _ = _design(args)
+    return {"beam": args.beam,
+            "static_stiffness": {"above_sleeper": static_stiffness(track, 0.0, beam=args.beam),
+                                 "midspan": static_stiffness(track, track.sleeper_spacing / 2, beam=args.beam)},
+            "parameters": parameters_dict(track, wheel)}
+
+
+def _sweep_parser(sub):
+    from .sweeps import OUTPUTS
 
     s = sub.add_parser(
         "sweep", help="design-space sweep over a grid of parameters, to NetCDF (resumable)",
         description="Evaluate the outer product of the swept values in parallel (Dask) and write "
                     "a NetCDF file whose variable energy_per_unit_damping has one dimension per swept "
                     "quantity. Finished chunks are kept in OUTPUT.parts, so rerunning the same command "
-                    "after an interruption resumes it.")
-    s.add_argument("--beam", choices=BEAMS, default="timoshenko")
+                    "after an interruption resumes it (chunks computed by other trackdeg code are "
+                    "recomputed). The local cluster listens on localhost without authentication unless "
+                    "--tls is given.")
+    _design_arguments(s)
     s.add_argument("--speed-kmh", type=_range, required=True, metavar="START:STOP:COUNT",
                    help="train speeds in km/h: START:STOP:COUNT (both ends included), a list a,b,c or one value")
-    s.add_argument("--set", type=_assignment, action="append", default=[], metavar="NAME=VALUE",
-                   help="fix a track or wheel parameter, SI units (e.g. pad_stiffness=200e6)")
     s.add_argument("--set-range", type=_range_assignment, action="append", default=[],
                    metavar="NAME=START:STOP:COUNT",
                    help="sweep a parameter, SI units (e.g. ballast_stiffness=25e6:205e6:19)")
@@ -103,69 +191,107 @@ def _add_sweep_parser(sub):
     s.add_argument("--workers", type=int, default=None, help="local worker processes (default: one per core)")
     s.add_argument("--chunk-size", type=int, default=None, help="cases per task and per stored chunk")
     s.add_argument("--overwrite", action="store_true",
-                   help="discard the chunks of a different, unfinished sweep found in OUTPUT.parts")
+                   help="discard the chunks of a different sweep in OUTPUT.parts and replace an OUTPUT "
+                        "that is not this sweep's result")
+    s.add_argument("--skip-unsolvable", action="store_true",
+                   help="store NaN for unsolvable cases (e.g. supercritical) and go on, instead of refusing")
+    s.add_argument("--tls", action="store_true",
+                   help="TLS with a temporary certificate between the local cluster's processes")
     progress = s.add_mutually_exclusive_group()
     progress.add_argument("--progress", dest="progress", action="store_true", default=None,
                           help="always show a progress bar (default: only in a terminal)")
     progress.add_argument("--no-progress", dest="progress", action="store_false", help="no progress bar")
 
 
-def _run_sweep(args) -> dict:
-    from .design_space import sweep
+def _sweep(args) -> dict:
+    import numpy as np
 
-    fixed, swept = dict(args.set), dict(args.set_range)
-    names = [n for n, _ in args.set] + [n for n, _ in args.set_range]
-    repeated = sorted({n for n in names if names.count(n) > 1})
-    if repeated:
-        raise ValueError(f"parameter(s) {repeated} given more than once (--set / --set-range)")
-    if {"speed", "speed_kmh"} & set(names):
-        raise ValueError("give the speed with --speed-kmh, not --set/--set-range")
+    from .sweeps import sweep
+
+    swept = _unique(args.set_range, "--set-range")
+    track, wheel, numerics = _design(args, args.set_range)
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers {args.workers} must be >= 1")
-    track, wheel = with_parameters(NOMINAL_TRACK, NOMINAL_WHEEL, **fixed)
     outputs = ["energy_per_unit_damping"] + [o for o in args.output_variable if o != "energy_per_unit_damping"]
     client = args.scheduler
     if client is None and args.workers == 1:
         client = "serial"
-    ds = sweep(track, wheel, speed_kmh=args.speed_kmh, outputs=outputs, beam=args.beam, client=client,
-               n_workers=args.workers, chunk_size=args.chunk_size, store=args.output,
-               overwrite=args.overwrite, progress=args.progress, **swept)
-    e = ds["energy_per_unit_damping"]
-    return {"beam": args.beam, "output": str(args.output), "dims": dict(e.sizes), "cases": int(e.size),
-            "energy_per_unit_damping_range": [float(e.min()), float(e.max())],
-            "error_estimate_max": float(ds["error_estimate"].max()),
+    ds = sweep(track, wheel, speed_kmh=args.speed_kmh, outputs=outputs, beam=args.beam, numerics=numerics,
+               client=client, n_workers=args.workers, chunk_size=args.chunk_size, store=args.output,
+               overwrite=args.overwrite, progress=args.progress,
+               on_error="nan" if args.skip_unsolvable else "raise", security=True if args.tls else None,
+               **swept)
+    e = ds["energy_per_unit_damping"].values
+    solved = np.isfinite(e)
+    return {"beam": args.beam, "output": str(args.output), "dims": dict(ds["energy_per_unit_damping"].sizes),
+            "cases": int(e.size), "unsolvable_cases": int(e.size - solved.sum()),
+            "energy_per_unit_damping_range": [float(e[solved].min()), float(e[solved].max())] if solved.any()
+            else None,
+            "error_estimate_max": float(np.nanmax(ds["error_estimate"].values)) if solved.any() else None,
             "parameters": {k: v for k, v in parameters_dict(track, wheel).items() if k not in swept}}
+
+
+SUBCOMMANDS = {
+    "energy": (_energy_parser, _energy),
+    "stiffness": (_stiffness_parser, _stiffness),
+    "sweep": (_sweep_parser, _sweep),
+}
+"""name -> (function adding the subparser, function running it and returning a JSON-able dict)."""
+
+
+def _parser():
+    p = argparse.ArgumentParser(prog="trackdeg", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True)
+    for add, _ in SUBCOMMANDS.values():
+        add(sub)
+    return p
 
 
 def run(argv=None) -> dict:
     """Parse ``argv`` and return the result dict (raises ValueError on bad input)."""
     args = _parser().parse_args(argv)
-    if args.command == "sweep":
-        return _run_sweep(args)
-    track, wheel = with_parameters(NOMINAL_TRACK, NOMINAL_WHEEL, **dict(args.set))
-    out = {"beam": args.beam}
-    if args.command == "energy":
-        e = [energy_per_unit_damping(solve(track, wheel, kmh / 3.6, beam=args.beam)) for kmh in args.speed_kmh]
-        out.update(speed_kmh=args.speed_kmh, energy_per_unit_damping=e,
-                   energy=[x * track.ballast_damping for x in e])
-    else:
-        out["static_stiffness"] = {
-            "above_sleeper": static_stiffness(track, 0.0, beam=args.beam),
-            "midspan": static_stiffness(track, track.sleeper_spacing / 2, beam=args.beam)}
-    out["parameters"] = parameters_dict(track, wheel)
-    return out
+    return SUBCOMMANDS[args.command][1](args)
+
+
+def _not_finite(value, path="result"):
+    """The first non-finite number in ``value`` (nested dicts and lists) as ``(path, value)``, or None."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return path, value
+    items = value.items() if isinstance(value, dict) else enumerate(value) if isinstance(value, list) else ()
+    for key, item in items:
+        found = _not_finite(item, f"{path}[{key!r}]" if isinstance(value, dict) else f"{path}[{key}]")
+        if found:
+            return found
+    return None
 
 
 def main(argv=None) -> int:
-    """Entry point: print JSON, or the validation message and exit status 2."""
+    """Entry point: print JSON; a one-line message and a non-zero status on bad input or interruption."""
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("always")
             result = run(argv)
-    except ValueError as exc:
+        bad = _not_finite(result)
+        if bad:
+            raise NotFiniteResult(f"{bad[0]} = {bad[1]}: the model gives no finite result for these "
+                                  "inputs (check their units)")
+        text = json.dumps(result, indent=2, allow_nan=False)
+    except (ValueError, OSError) as exc:
         print(f"trackdeg: error: {exc}", file=sys.stderr)
         return 2
-    print(json.dumps(result, indent=2))
+    except NotFiniteResult as exc:
+        print(f"trackdeg: error: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("trackdeg: interrupted (a sweep keeps its finished chunks: rerun the same command to resume)",
+              file=sys.stderr)
+        return 130
+    try:
+        print(text, flush=True)
+    except BrokenPipeError:  # the reader went away (e.g. | head): quiet
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 1
     return 0
 
 

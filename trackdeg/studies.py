@@ -20,7 +20,7 @@ from scipy.optimize import minimize_scalar
 from .energy import energy_per_unit_damping
 from .moving import DEFAULT_NUMERICS, Numerics, Solution, solve
 from .parameters import Track, Wheel
-from .parametric import design_variants
+from .sweeps import design_variants
 from .rail import check_beam
 from .receptance import DEFAULT_SLEEPERS, first_resonance, receptance
 from .stiffness import dynamic_stiffness

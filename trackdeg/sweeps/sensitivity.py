@@ -13,7 +13,7 @@ physical value by :class:`Factor` (uniform or log-uniform between its bounds;
 the rail profile is one factor that moves bending stiffness and mass per
 length together between two profiles). The same code path,
 :func:`sobol`, serves the track design (:func:`design_sobol`, the model being
-:func:`trackdeg.design_space.sweep`) and test functions with known indices
+the sweep engine, :func:`trackdeg.sweep`) and test functions with known indices
 (:func:`ishigami`).
 """
 
@@ -26,9 +26,10 @@ from collections.abc import Callable, Sequence
 import numpy as np
 import xarray as xr
 
-from .design_space import LONG_NAMES, sweep
-from .moving import DEFAULT_NUMERICS, Numerics
-from .parameters import NOMINAL_TRACK, NOMINAL_WHEEL, RAIL_PROFILES, TABLE1, UNITS, Track, Wheel
+from ..moving import DEFAULT_NUMERICS, Numerics
+from ..parameters import NOMINAL_TRACK, NOMINAL_WHEEL, RAIL_PROFILES, TABLE1, UNITS, Track, Wheel
+from .engine import sweep
+from .labels import LONG_NAMES
 
 __all__ = ["Factor", "design_factors", "factor_cases", "sobol_sample", "sobol_indices", "sobol",
            "design_sobol", "ishigami", "ISHIGAMI_FACTORS", "ishigami_indices", "RAIL_FACTOR",
@@ -181,7 +182,9 @@ def sobol_indices(y, factors: Sequence[Factor], *, n: int | None = None, second_
     second_order : bool
         Whether the sample has the second-order blocks.
     num_resamples, conf_level, seed
-        Bootstrap resamples, confidence level and the seed of the bootstrap.
+        Bootstrap resamples, confidence level and the seed of the bootstrap
+        (SALib takes a seed of 0 for "no seed" and draws afresh on every call,
+        so ``seed + 1`` is passed on: the intervals are reproducible).
 
     Returns
     -------
@@ -216,7 +219,7 @@ def sobol_indices(y, factors: Sequence[Factor], *, n: int | None = None, second_
     problem = _problem(factors)
     for j in range(flat.shape[1]):
         r = salib_sobol.analyze(problem, flat[:, j], calc_second_order=second_order,
-                                num_resamples=num_resamples, conf_level=conf_level, seed=seed)
+                                num_resamples=num_resamples, conf_level=conf_level, seed=int(seed) + 1)
         for key in keys:
             res[key].append(np.asarray(r[key], float))
     shape = [y.sizes[d] for d in others]
@@ -281,7 +284,7 @@ def design_sobol(track: Track = NOMINAL_TRACK, wheel: Wheel = NOMINAL_WHEEL, *, 
     """Sobol indices of a track output with respect to the design factors, at several speeds.
 
     The sample (``n`` base points, :func:`design_factors` by default) is
-    crossed with the speeds and run with :func:`trackdeg.design_space.sweep`
+    crossed with the speeds and run with the sweep engine, :func:`trackdeg.sweep`
     (parallel, resumable with ``store``). Returns the indices (dims
     ``factor``[, ``factor_j``], ``speed_kmh``[, ``base_samples``]) merged with
     the model runs: the variable ``output`` over (``case``, ``speed_kmh``) with
