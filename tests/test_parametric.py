@@ -37,3 +37,30 @@ def test_parameter_grid_is_labelled():
     assert grid.energy_per_unit_damping.dims == ("ballast_stiffness", "speed")
     assert grid.energy_per_unit_damping.attrs["units"] == "m2 s-1"
     assert grid.ballast_stiffness.attrs["units"] == "N/m"
+
+
+def test_one_at_a_time_is_built_around_the_given_track():
+    track, wheel = td.with_parameters(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, ballast_stiffness=100e6,
+                                      sleeper_spacing=0.65)
+    ds = td.one_at_a_time(track, wheel, SPEEDS[:1])
+    lower, _, upper = td.TABLE1["ballast_stiffness"]
+    assert ds.value.sel(parameter="ballast_stiffness").values.tolist() == [lower, 100e6, upper]
+    assert ds.value.sel(parameter="sleeper_spacing", level="nominal") == 0.65
+    nominal = td.energy_per_unit_damping(td.solve(track, wheel, SPEEDS[0]))
+    for p in ds.parameter.values:   # every row's nominal level is the given design
+        assert float(ds.energy_per_unit_damping.sel(parameter=p, level="nominal")[0]) == pytest.approx(nominal,
+                                                                                                       rel=1e-12)
+    assert ds.attrs["ballast_stiffness"] == 100e6 and ds.attrs["sleeper_spacing"] == 0.65
+    assert "given" in ds.attrs["nominal_level"] and ds.attrs["track_name"] == track.name
+
+
+@pytest.mark.parametrize("speeds, match", [(80.0, "single value"), (np.arange(0, 10, -1.0), "non-empty"),
+                                           ([10.0, -1.0], ">= 0"), (["a"], "numbers")])
+def test_bad_speed_lists_are_refused(speeds, match):
+    with pytest.raises(ValueError, match=match):
+        td.speed_sweep(speeds=speeds)
+
+
+def test_speed_sweep_refuses_bad_numerics():
+    with pytest.raises(ValueError, match="numerics"):
+        td.speed_sweep(speeds=SPEEDS, numerics="fast")

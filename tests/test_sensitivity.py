@@ -73,3 +73,12 @@ def test_design_sobol_runs_the_sweep():
     t, w = td.with_parameters(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, **values)
     e = td.energy_per_unit_damping(td.solve(t, w, 140 / 3.6, numerics=numerics))
     np.testing.assert_allclose(ds.energy_per_unit_damping[i, 0], e, rtol=1e-10)
+
+
+def test_bootstrap_intervals_are_reproducible():
+    u = se.sobol_sample(se.ISHIGAMI_FACTORS, 64)
+    y = se.ishigami(se.factor_cases(se.ISHIGAMI_FACTORS, u))
+    a, b = (se.sobol_indices(y, se.ISHIGAMI_FACTORS, num_resamples=50) for _ in range(2))
+    np.testing.assert_array_equal(a.S1_conf, b.S1_conf)
+    c = se.sobol_indices(y, se.ISHIGAMI_FACTORS, num_resamples=50, seed=7)
+    assert not np.array_equal(a.S1_conf, c.S1_conf)
