@@ -1,22 +1,23 @@
 #!/usr/bin/env python3
-"""Benchmark of design-space sweeps: cases per second on 1 and 2 cores, peak memory, and the
-time of a one-million-case Sobol sample extrapolated from it.
+"""Benchmark of design-space sweeps: cases per second in-process and on Dask workers, CPU time and
+minor page faults per case, and the time of a one-million-case Sobol sample extrapolated from it.
 
 A sample of ``--cases`` design points (the first rows of the Saltelli sample of the Table 1
 factors used by the sensitivity chapter) is run at one speed
 
 1. in-process, one core (``client="serial"``);
-2. on a dask.distributed LocalCluster with 1 worker process, then with 2 worker processes
-   (the cluster is started before timing: this is the distributed path, the same as a remote
-   cluster handed to ``sweep`` as a Client or a scheduler address), with
-   :func:`trackdeg.design_space.worker_environment`, and once more with Dask's default worker
-   environment, whose ``MALLOC_TRIM_THRESHOLD_`` slows the solver down;
-3. through the default path, ``client=None``, which starts and stops a temporary local
-   cluster with one worker per core (start-up included in the time);
-4. as 3 with a store on disk (chunk files + consolidation), to show the cost of resumability.
+2. on a LocalCluster with one worker process (started before timing: the distributed path,
+   the same as a remote cluster handed to ``sweep``), in three worker environments:
+   Dask's default (``MALLOC_TRIM_THRESHOLD_=65536``), Dask's default without that variable
+   (what trackdeg used before), and :func:`trackdeg.sweeps.worker_environment`
+   (``MALLOC_MMAP_THRESHOLD_`` and ``MALLOC_TRIM_THRESHOLD_`` set high);
+3. on a LocalCluster with two workers, and through the default path ``client=None``
+   (a temporary cluster, start-up included), with and without a store on disk.
 
-Usage: ``python benchmarks/bench_design_space.py [--cases 10000] [--speed-kmh 140]``.
-This is a benchmark, not a test: the figures depend on the machine and its load.
+CPU time (``time.process_time`` of the process that solves) and minor page faults
+(``ru_minflt``) per case are the figures to compare on a loaded machine; wall time is
+given too. Usage: ``python benchmarks/bench_design_space.py [--cases 2000] [--speed-kmh 140]
+[--quick]``. This is a benchmark, not a test: the figures depend on the machine and its load.
 """
 
 from __future__ import annotations
@@ -34,81 +35,111 @@ from pathlib import Path
 import numpy as np
 
 
-def _maxrss_mib(who=resource.RUSAGE_SELF) -> float:
-    return resource.getrusage(who).ru_maxrss / 1024  # Linux: KiB
+def _usage():
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return time.process_time(), r.ru_minflt, r.ru_maxrss / 1024
 
 
-def _worker_maxrss():
-    import resource as r
+@contextlib.contextmanager
+def _dask_env(kind):
+    """The worker environment: "dask" (default), "untrimmed" (before) or "trackdeg" (now)."""
+    import dask
 
-    return r.getrusage(r.RUSAGE_SELF).ru_maxrss / 1024
+    from trackdeg.sweeps import worker_environment
+
+    if kind == "trackdeg":
+        with worker_environment():
+            yield
+        return
+    env = dict(dask.config.get("distributed.nanny.pre-spawn-environ", {}))
+    if kind == "untrimmed":
+        env.pop("MALLOC_TRIM_THRESHOLD_", None)
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": env}):
+        yield
 
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--cases", type=int, default=10_000)
+    p.add_argument("--cases", type=int, default=2000)
     p.add_argument("--speed-kmh", type=float, default=140.0)
+    p.add_argument("--quick", action="store_true", help="only in-process and the single-worker runs")
     args = p.parse_args(argv)
 
     import trackdeg as td
     from distributed import Client, LocalCluster
-    from trackdeg import design_space, sensitivity as se
+    from trackdeg.sweeps import sensitivity as se
 
     factors = se.design_factors()
     k = len(factors)
-    n_base = 1 << int(np.ceil(np.log2(args.cases / (2 * k + 2))))
-    u = se.sobol_sample(factors, n_base)[: args.cases]
-    cases = se.factor_cases(factors, u)
+    n_base = 1 << int(np.ceil(np.log2(max(2, args.cases / (2 * k + 2)))))
+    cases = se.factor_cases(factors, se.sobol_sample(factors, n_base)[: args.cases])
     kw = dict(cases=cases, speed_kmh=args.speed_kmh, progress=False)
+    n = args.cases
     rows = []
 
-    def timed(label, cores, fn):
-        t0 = time.perf_counter()
+    def record(label, cores, wall, cpu=None, faults=None):
+        rows.append((label, cores, wall, n / wall, cpu, faults))
+        extra = "" if cpu is None else f", {1e3 * cpu / n:.1f} ms CPU/case, {faults / n:.0f} faults/case"
+        print(f"  {label}: {wall:.1f} s{extra}", file=sys.stderr, flush=True)
+
+    def quiet(fn):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", td.ConvergenceWarning)
-            ds = fn()
-        dt = time.perf_counter() - t0
-        rows.append((label, cores, dt, args.cases / dt))
-        print(f"  {label}: {dt:.1f} s", file=sys.stderr, flush=True)
-        return ds
+            return fn()
 
-    print(f"{args.cases} cases at {args.speed_kmh:g} km/h, {os.cpu_count()} cores, "
-          f"load average {os.getloadavg()[0]:.1f}", file=sys.stderr)
-    ref = timed("in-process (client='serial')", 1, lambda: td.sweep(client="serial", **kw))
-    serial_rss = _maxrss_mib()
+    print(f"{n} cases at {args.speed_kmh:g} km/h, {os.cpu_count()} cores, load average "
+          f"{os.getloadavg()[0]:.1f}", file=sys.stderr)
+    quiet(lambda: td.sweep(client="serial", **{**kw, "cases": {c: v[:8] for c, v in cases.items()}}))  # warm up
+    cpu0, flt0, _ = _usage()
+    t0 = time.perf_counter()
+    ref = quiet(lambda: td.sweep(client="serial", **kw))
+    wall = time.perf_counter() - t0
+    cpu1, flt1, serial_rss = _usage()
+    record("in-process (client='serial')", 1, wall, cpu1 - cpu0, flt1 - flt0)
+
     worker_rss = []
-    for n, env in ((1, True), (2, True), (2, False)):
-        context = design_space.worker_environment() if env else contextlib.nullcontext()
-        label = "" if env else ", dask's default worker env (MALLOC_TRIM_THRESHOLD_)"
-        with context, LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                   dashboard_address=None) as cluster, Client(cluster) as client:
-            ds = timed(f"LocalCluster, {n} worker(s), started beforehand{label}", n,
-                       lambda: td.sweep(client=client, **kw))
-            worker_rss += list(client.run(_worker_maxrss).values())
+    for workers, env in ((1, "dask"), (1, "untrimmed"), (1, "trackdeg")) + (() if args.quick else ((2, "trackdeg"),)):
+        with _dask_env(env), LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                          dashboard_address=None) as cluster, Client(cluster) as client:
+            client.run(lambda: quiet(lambda: td.sweep(client="serial", speed=[30.0], ballast_stiffness=[5e7])))
+            before = client.run(_usage)
+            t0 = time.perf_counter()
+            ds = quiet(lambda: td.sweep(client=client, **kw))
+            wall = time.perf_counter() - t0
+            after = client.run(_usage)
+            worker_rss += [a[2] for a in after.values()]
+        cpu = sum(after[w][0] - before[w][0] for w in after)
+        faults = sum(after[w][1] - before[w][1] for w in after)
+        label = {"dask": "Dask's default worker env (MALLOC_TRIM_THRESHOLD_=65536)",
+                 "untrimmed": "Dask's env without MALLOC_TRIM_THRESHOLD_ (trackdeg before)",
+                 "trackdeg": "trackdeg.sweeps.worker_environment (MALLOC_MMAP/TRIM_THRESHOLD_ set)"}[env]
+        record(f"LocalCluster, {workers} worker(s), {label}", workers, wall, cpu, faults)
         np.testing.assert_allclose(ds.energy_per_unit_damping, ref.energy_per_unit_damping, rtol=1e-12)
-    timed("default client=None (temporary local cluster, start-up included)", 2,
-          lambda: td.sweep(n_workers=2, **kw))
-    with tempfile.TemporaryDirectory() as tmp:
-        ds = timed("default + store on disk (chunk files, consolidation)", 2,
-                   lambda: td.sweep(n_workers=2, store=Path(tmp) / "bench.nc", **kw))
-        size = (Path(tmp) / "bench.nc").stat().st_size / 1024
-    np.testing.assert_allclose(ds.energy_per_unit_damping, ref.energy_per_unit_damping, rtol=1e-12)
+    size = None
+    if not args.quick:
+        t0 = time.perf_counter()
+        quiet(lambda: td.sweep(n_workers=2, **kw))
+        record("default client=None (temporary local cluster, start-up included)", 2, time.perf_counter() - t0)
+        with tempfile.TemporaryDirectory() as tmp:
+            t0 = time.perf_counter()
+            ds = quiet(lambda: td.sweep(n_workers=2, store=Path(tmp) / "bench.nc", **kw))
+            record("default + store on disk (chunk files, consolidation)", 2, time.perf_counter() - t0)
+            size = (Path(tmp) / "bench.nc").stat().st_size / 1024
+        np.testing.assert_allclose(ds.energy_per_unit_damping, ref.energy_per_unit_damping, rtol=1e-12)
 
     million = 65536 * (2 * k + 2)  # Saltelli sample with second order, N = 2^16
-    print()
-    print(f"Design-space sweep benchmark: {args.cases} cases (Saltelli rows of the {k} Table 1 factors) "
-          f"at {args.speed_kmh:g} km/h, chunk size {ds.attrs['chunk_size']}")
-    print(f"| run | cores | time (s) | cases/s | 1M-case Sobol sample ({million:,} runs), h |")
-    print("|---|---|---|---|---|")
-    for label, cores, dt, rate in rows:
-        print(f"| {label} | {cores} | {dt:.1f} | {rate:.0f} | {million / rate / 3600:.2f} |")
-    one = rows[1][3]
-    two = rows[2][3]
-    print()
-    print(f"speed-up 1 -> 2 workers: {two / one:.2f}x (parallel efficiency {two / one / 2:.0%})")
-    print(f"peak memory: client process {serial_rss:.0f} MiB (in-process run included), "
-          f"worker processes {max(worker_rss):.0f} MiB each at most; stored result {size:.0f} KiB")
-    print(f"load average at the end: {os.getloadavg()[0]:.1f} (the machine is shared; figures vary)")
+    print(f"\nDesign-space sweep benchmark: {n} cases (Saltelli rows of the {k} Table 1 factors) at "
+          f"{args.speed_kmh:g} km/h")
+    print(f"| run | cores | wall (s) | cases/s | CPU ms/case | minor faults/case | 1M-case Sobol ({million:,} runs), h |")
+    print("|---|---|---|---|---|---|---|")
+    for label, cores, wall, rate, cpu, faults in rows:
+        c = "" if cpu is None else f"{1e3 * cpu / n:.1f}"
+        f = "" if faults is None else f"{faults / n:.0f}"
+        print(f"| {label} | {cores} | {wall:.1f} | {rate:.1f} | {c} | {f} | {million / rate / 3600:.1f} |")
+    print(f"\npeak memory: client process {serial_rss:.0f} MiB (in-process run included), worker processes "
+          f"{max(worker_rss):.0f} MiB each at most" + (f"; stored result {size:.0f} KiB" if size else ""))
+    print(f"load average at the end: {os.getloadavg()[0]:.1f} (the machine is shared; wall times vary, "
+          "CPU time per case is the steadier figure)")
     return 0
 
 

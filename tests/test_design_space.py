@@ -190,3 +190,19 @@ def test_dask_local_cluster():
     for ds in (on_client, on_address, default_local):
         np.testing.assert_allclose(ds.energy_per_unit_damping, serial.energy_per_unit_damping, rtol=RTOL)
         xr.testing.assert_equal(ds.drop_vars(list(ds.data_vars)), serial.drop_vars(list(serial.data_vars)))
+
+
+def test_local_cluster_tls_and_worker_environment():
+    pytest.importorskip("distributed")
+    pytest.importorskip("cryptography")
+    kw = dict(speed=[30.0], ballast_stiffness=[50e6, 60e6], progress=False)
+    with executors.client_for("local", 1, 1, security=True) as client:
+        assert client.scheduler.address.startswith("tls://")
+        env = next(iter(client.run(lambda: {k: os.environ.get(k) for k in
+                                            ("MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_")}).values()))
+        on_tls = td.sweep(client=client, **kw)
+    assert int(env["MALLOC_MMAP_THRESHOLD_"]) >= 2**24 and int(env["MALLOC_TRIM_THRESHOLD_"]) >= 2**24
+    np.testing.assert_allclose(on_tls.energy_per_unit_damping, td.sweep(client="serial", **kw).energy_per_unit_damping,
+                               rtol=RTOL)
+    with pytest.raises(ValueError, match="security"):
+        td.sweep(client="local", security="yes", **kw)

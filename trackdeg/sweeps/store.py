@@ -102,10 +102,10 @@ class Store:
                 attrs = dict(ds.attrs)
         except Exception:
             attrs = None
-        if attrs is not None and attrs.get("sweep_signature") == self.signature and not self.parts.exists():
+        if attrs is not None and attrs.get("sweep_signature") == self.signature:
             from ..io import load_results
 
-            return load_results(self.path)
+            return None if self.parts.exists() else load_results(self.path)
         if attrs is not None and attrs.get("sweep_inputs") == self.inputs:
             warnings.warn(f"{self.path} holds this sweep computed by other trackdeg code "
                           f"(version {attrs.get('trackdeg_version', '?')}); recomputing it", StoreWarning,
