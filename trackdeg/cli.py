@@ -269,7 +269,9 @@ def main(argv=None) -> int:
     """Entry point: print JSON; a one-line message and a non-zero status on bad input or interruption."""
     try:
         with warnings.catch_warnings():
-            warnings.simplefilter("always")
+            warnings.simplefilter("always")  # every warning of trackdeg, once per call
+            warnings.filterwarnings("ignore", module="distributed")  # a local cluster's port notices
+            warnings.filterwarnings("ignore", category=ResourceWarning)
             result = run(argv)
         bad = _not_finite(result)
         if bad:

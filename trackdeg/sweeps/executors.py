@@ -22,7 +22,9 @@ from __future__ import annotations
 import contextlib
 import logging
 import os
+import signal
 import sys
+import threading
 
 from .cases import evaluate_chunk
 
@@ -95,11 +97,25 @@ def client_for(client, n_workers, n_chunks, security=None):
         yield None
         return
     kwargs = {"security": sec, "protocol": "tls"} if sec else {}
-    with worker_environment(), \
-            LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                         silence_logs=logging.ERROR, **kwargs) as cluster, \
-            Client(cluster, set_as_default=False, **({"security": sec} if sec else {})) as c:
+    with worker_environment(), _sigint_ignored():
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                               silence_logs=logging.CRITICAL, **kwargs)
+    with cluster, Client(cluster, set_as_default=False, **({"security": sec} if sec else {})) as c:
         yield c
+
+
+@contextlib.contextmanager
+def _sigint_ignored():
+    """Start worker processes with SIGINT ignored: Ctrl-C stops the sweep in this process,
+    which shuts the cluster down, instead of printing a traceback from every worker."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
 
 
 def run_serial(tasks, handle) -> None:
