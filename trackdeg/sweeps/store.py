@@ -48,10 +48,17 @@ def parts_directory(store) -> Path:
 
 
 def version() -> str:
-    """The package version recorded with a sweep (the one call site of the version look-up)."""
-    from ..io import _package_version
+    """The package version recorded with a sweep (the one call site of the version look-up).
 
-    return _package_version()
+    Provenance only: what decides whether stored numbers are reused is
+    :func:`code_fingerprint`, which sees uncommitted edits too.
+    """
+    from .. import io
+
+    if hasattr(io, "version_info"):  # release, commit and dirty state
+        v = io.version_info()
+        return f"{v.version} (commit {v.commit}{', dirty' if v.dirty else ''})"
+    return io._package_version()
 
 
 def check_output_path(store: Path) -> None:
