@@ -58,11 +58,42 @@ def _dask_env(kind):
         yield
 
 
+def _solve_here(kw):
+    """Run a sweep in this thread; its CPU time and minor page faults (this thread only, so a
+    worker's event loop, heartbeats and profiler are not counted)."""
+    import trackdeg as td
+
+    r0, t0 = resource.getrusage(resource.RUSAGE_THREAD).ru_minflt, time.thread_time()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", td.ConvergenceWarning)
+        td.sweep(client="serial", **kw)
+    return time.thread_time() - t0, resource.getrusage(resource.RUSAGE_THREAD).ru_minflt - r0
+
+
+def per_thread(kw, n) -> None:
+    """CPU time and faults per case of the solving thread: in-process and in one worker per environment."""
+    from distributed import Client, LocalCluster
+
+    _solve_here({**kw, "cases": {c: v[:8] for c, v in kw["cases"].items()}})  # warm up
+    rows = [("in-process", *_solve_here(kw))]
+    for env in ("dask", "untrimmed", "trackdeg"):
+        with _dask_env(env), LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                                          dashboard_address=None) as cluster, Client(cluster) as client:
+            client.submit(_solve_here, {**kw, "cases": {c: v[:8] for c, v in kw["cases"].items()}}).result()
+            rows.append((f"1 worker, {env} environment", *client.submit(_solve_here, kw, pure=False).result()))
+    print(f"\nSolving thread only, {n} cases: CPU ms/case and minor faults/case")
+    print("| where | CPU ms/case | minor faults/case |\n|---|---|---|")
+    for label, cpu, faults in rows:
+        print(f"| {label} | {1e3 * cpu / n:.1f} | {faults / n:.0f} |")
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--cases", type=int, default=2000)
     p.add_argument("--speed-kmh", type=float, default=140.0)
     p.add_argument("--quick", action="store_true", help="only in-process and the single-worker runs")
+    p.add_argument("--thread-only", action="store_true",
+                   help="only the solving thread's CPU time and page faults, in-process and in one worker")
     args = p.parse_args(argv)
 
     import trackdeg as td
@@ -75,6 +106,9 @@ def main(argv=None) -> int:
     cases = se.factor_cases(factors, se.sobol_sample(factors, n_base)[: args.cases])
     kw = dict(cases=cases, speed_kmh=args.speed_kmh, progress=False)
     n = args.cases
+    if args.thread_only:
+        per_thread(kw, n)
+        return 0
     rows = []
 
     def record(label, cores, wall, cpu=None, faults=None):

@@ -196,12 +196,16 @@ def test_local_cluster_tls_and_worker_environment():
     pytest.importorskip("distributed")
     pytest.importorskip("cryptography")
     kw = dict(speed=[30.0], ballast_stiffness=[50e6, 60e6], progress=False)
+    import dask
+
+    with executors.worker_environment():
+        env = dask.config.get("distributed.nanny.pre-spawn-environ")
+    # (the workers' own os.environ is not checked: Dask's nanny writes these variables into the
+    # parent's os.environ, so a plain LocalCluster made earlier in this process leaks into it)
+    assert int(env["MALLOC_MMAP_THRESHOLD_"]) >= 2**24 and int(env["MALLOC_TRIM_THRESHOLD_"]) >= 2**24
     with executors.client_for("local", 1, 1, security=True) as client:
         assert client.scheduler.address.startswith("tls://")
-        env = next(iter(client.run(lambda: {k: os.environ.get(k) for k in
-                                            ("MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_")}).values()))
         on_tls = td.sweep(client=client, **kw)
-    assert int(env["MALLOC_MMAP_THRESHOLD_"]) >= 2**24 and int(env["MALLOC_TRIM_THRESHOLD_"]) >= 2**24
     np.testing.assert_allclose(on_tls.energy_per_unit_damping, td.sweep(client="serial", **kw).energy_per_unit_damping,
                                rtol=RTOL)
     with pytest.raises(ValueError, match="security"):
