@@ -11,7 +11,8 @@ import trackdeg as td
 def _stiff_shear(factor):
     t = td.NOMINAL_TRACK
     # density / factor: rotary inertia rho*I -> 0 and area -> factor * A; G * factor: kAG grows by factor^2
-    return dataclasses.replace(t, shear_modulus=t.shear_modulus * factor, density=t.density / factor)
+    with td.allow_implausible():  # a limit study: G and rho far outside a real rail's
+        return dataclasses.replace(t, shear_modulus=t.shear_modulus * factor, density=t.density / factor)
 
 
 def test_beam_operator_tends_to_euler():

@@ -71,8 +71,9 @@ def test_static_stiffness_tends_to_beam_on_elastic_foundation():
     base = td.NOMINAL_TRACK
     errors = []
     for ls in (0.3, 0.1, 0.03):
-        track = dataclasses.replace(base, sleeper_spacing=ls, pad_stiffness=base.pad_stiffness * ls / 0.6,
-                                    ballast_stiffness=base.ballast_stiffness * ls / 0.6)
+        with td.allow_implausible():  # a limit study: supports closer than any real track's
+            track = dataclasses.replace(base, sleeper_spacing=ls, pad_stiffness=base.pad_stiffness * ls / 0.6,
+                                        ballast_stiffness=base.ballast_stiffness * ls / 0.6)
         k = track.support_static_stiffness / ls
         beta = (k / (4 * track.bending_stiffness)) ** 0.25
         sleepers = int(40 / ls) // 2 * 2

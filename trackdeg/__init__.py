@@ -10,9 +10,9 @@ from .accuracy import check_outputs, output_errors, waveform_outputs
 from .energy import (EnergyBalance, ballast_dissipation, energy_balance, energy_per_unit_damping,
                      load_work, pad_dissipation)
 from .moving import DEFAULT_NUMERICS, ConvergenceWarning, Numerics, Solution, check_speed, solve
-from .parameters import (NOMINAL_TRACK, NOMINAL_WHEEL, RAIL_PROFILES, TABLE1, UNITS, Track, Wheel,
-                         hertz_stiffness, parameters_dict, rail_profile, track_and_wheel,
-                         with_parameters)
+from .parameters import (NOMINAL_TRACK, NOMINAL_WHEEL, PARAMETERS, RAIL_PROFILES, TABLE1, UNITS, ParameterInfo,
+                         Track, Wheel, allow_implausible, check_parameter, hertz_stiffness, parameter_info,
+                         parameters_dict, rail_profile, track_and_wheel, with_parameters)
 from .rail import beam_operator, critical_speed, greens_function
 from .receptance import (first_resonance, pinned_pinned_closed_form, pinned_pinned_frequency,
                          receptance)

@@ -1,149 +1,325 @@
-"""Track and wheel parameters: validated, frozen, SI units.
+"""Track and wheel parameters: validated, frozen, SI units, described once.
 
 All quantities are per rail: the sleeper mass is half a sleeper, the load is one
 wheel's (Sadri & Steenbergen 2018, Section 3 and Table 1).
+
+Every field of :class:`Track` and :class:`Wheel` carries its description in the
+dataclass field metadata (a :class:`ParameterInfo`: unit, long name, symbol,
+Table 1 levels, display scale and plausible range). :data:`PARAMETERS` collects
+them; :data:`UNITS` and :data:`TABLE1` are derived from it, and so are the
+NetCDF attributes (:meth:`ParameterInfo.attrs`) and axis labels
+(:meth:`ParameterInfo.label`). The nominal track is the field defaults.
 """
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import dataclasses
 import math
+import numbers
+import types
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 
-STEEL_YOUNGS_MODULUS = 210e9
-"""Young's modulus of rail steel, Pa (paper, Section 3)."""
-STEEL_POISSON_RATIO = 0.3
-STEEL_DENSITY = 7850.0
-"""Density of rail steel, kg/m^3."""
-GRAVITY = 9.81
+
+@dataclass(frozen=True)
+class ParameterInfo:
+    """What is known about one parameter, apart from its value.
+
+    Parameters
+    ----------
+    name : str
+        Field name (``pad_stiffness``).
+    units : str
+        SI unit in UDUNITS grammar (``"N m-1"``); the value is stored in it.
+    long_name : str
+        Descriptive name, for NetCDF ``long_name`` and tables.
+    symbol : str
+        The paper's symbol in LaTeX, without dollars (``r"k_\\mathrm{p}"``).
+    plausible : tuple of float
+        (lowest, highest) value accepted, in ``units``; outside it the value is
+        refused as a probable unit slip (see :func:`check_parameter`).
+    zero_allowed : bool
+        Whether exactly 0 is accepted below the plausible range (dampings).
+    display_scale, display_units : float, str
+        Display a value as ``value * display_scale`` in ``display_units``
+        (``1e-6``, ``"MN/m"``).
+    levels : tuple of float or None
+        Table 1 of the paper (lower, nominal, upper) in ``units``, where the
+        table gives all three.
+    """
+
+    name: str
+    units: str
+    long_name: str
+    symbol: str
+    plausible: tuple[float, float]
+    zero_allowed: bool = False
+    display_scale: float = 1.0
+    display_units: str | None = None
+    levels: tuple[float, float, float] | None = None
+
+    @property
+    def attrs(self) -> dict[str, str]:
+        """NetCDF attributes ``units`` and ``long_name`` of a variable holding this parameter."""
+        return {"units": self.units, "long_name": self.long_name}
+
+    def label(self) -> str:
+        """Axis label: the symbol and the display unit, ``"$k_\\mathrm{p}$ (MN/m)"``."""
+        return f"${self.symbol}$ ({self.display_units or self.units})"
+
+    def display(self, value: float) -> float:
+        """``value`` (in :attr:`units`) in :attr:`display_units`."""
+        return value * self.display_scale
+
+    def range_text(self) -> str:
+        """The accepted values as text, in the SI unit and the display unit."""
+        lo, hi = self.plausible
+        text = f"{lo:g}–{hi:g} " + ("(dimensionless)" if self.units == "1" else self.units)
+        if self.display_scale != 1:
+            text += f" ({self.display(lo):g}–{self.display(hi):g} {self.display_units})"
+        return ("0 or " if self.zero_allowed else "") + text
 
 
-def _check_positive(name, value, unit, allow_zero=False):
-    """Raise ValueError unless ``value`` is a finite positive (or zero) number."""
+def _info(units, long_name, symbol, plausible, *, zero_allowed=False, display=(1.0, None),
+          levels=None) -> dict:
+    """Field metadata holding a :class:`ParameterInfo` (its name is filled in below)."""
+    return {"info": ParameterInfo("", units, long_name, symbol, plausible, zero_allowed,
+                                  display[0], display[1] or units, levels)}
+
+
+_MN = (1e-6, "MN/m")
+_KNS = (1e-3, "kN s/m")
+_GPA = (1e-9, "GPa")
+
+_unchecked = contextvars.ContextVar("trackdeg_unchecked_ranges", default=False)
+
+
+@contextlib.contextmanager
+def allow_implausible() -> Iterator[None]:
+    """Accept values outside the plausible ranges, for limit studies (e.g. G -> infinity).
+
+    Inside the ``with`` block a :class:`Track`/:class:`Wheel` still refuses
+    booleans, non-numbers, non-finite values and values <= 0 (< 0 where zero is
+    allowed), but not implausible magnitudes.
+    """
+    token = _unchecked.set(True)
     try:
+        yield
+    finally:
+        _unchecked.reset(token)
+
+
+_SLIPS = {"m": (("cm", 1e-2), ("mm", 1e-3), ("km", 1e3)), "kg": (("t", 1e3), ("g", 1e-3)),
+          "1": (("percent", 1e-2),)}
+"""Unit slips worth suggesting, per unit; other units get the prefixes k, M and G."""
+
+
+def _slip_hint(info: ParameterInfo, x: float) -> str:
+    """"; did you give MN/m? ..." when ``x`` read in another unit would be plausible."""
+    lo, hi = info.plausible
+    candidates = [(info.display_units, 1 / info.display_scale)] if info.display_scale != 1 else []
+    candidates += _SLIPS.get(info.units, tuple((p + info.units, f) for p, f in
+                                               (("k", 1e3), ("M", 1e6), ("G", 1e9))))
+    for unit, factor in candidates:
+        if lo <= x * factor <= hi:
+            return f"; did you give {unit}? {info.name} is in {info.units}"
+    return ""
+
+
+def check_parameter(name: str, value, info: ParameterInfo | None = None) -> float:
+    """Return ``value`` as a float in the unit of parameter ``name``, or raise ValueError.
+
+    Accepted: real numbers (int, float, NumPy scalars) and strings holding one
+    (``"50e6"``, as YAML 1.1 reads an exponent without a dot), converted with
+    :func:`float`. Refused, with a message naming the parameter, its unit and
+    the valid range: booleans, other strings and types, NaN and infinities,
+    values <= 0 (< 0 where zero is allowed) and values outside the plausible
+    range (the message suggests the unit slip, e.g. MN/m for N/m). Values are
+    quoted as the user gave them.
+    """
+    info = info or parameter_info(name)
+    if getattr(value, "ndim", None) == 0 and hasattr(value, "item"):  # 0-d array
+        value = value.item()
+    where = f"{name} (in {info.units}, valid {info.range_text()})"
+    if isinstance(value, str):
+        try:
+            x = float(value.strip())
+        except ValueError:
+            raise ValueError(f"{name} must be a number; got the string {value!r}. {where}") from None
+    elif isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name} must be a real number, not {type(value).__name__} {value!r}. {where}")
+    else:
         x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number in {unit}; got {value!r}") from None
     if not math.isfinite(x):
-        raise ValueError(f"{name} must be finite (in {unit}); got {value!r}")
-    if x < 0 or (x == 0 and not allow_zero):
-        bound = ">= 0" if allow_zero else "> 0"
-        raise ValueError(f"{name} = {value!r} {unit} is out of range: it must be {bound} {unit}")
+        raise ValueError(f"{name} must be finite; got {value!r}. {where}")
+    if x < 0 or (x == 0 and not info.zero_allowed):
+        bound = ">= 0" if info.zero_allowed else "> 0"
+        raise ValueError(f"{name} = {value!r} {info.units} is out of range: it must be {bound} {info.units}. "
+                         f"{where}")
+    lo, hi = info.plausible
+    if not (x == 0 or lo <= x <= hi or _unchecked.get()):
+        raise ValueError(f"{name} = {value!r} is implausible for a value in {info.units} (SI): "
+                         f"plausible {info.range_text()}{_slip_hint(info, x)}")
+    return x
 
 
-def _check_fields(obj, units, allow_zero=()):
+_DERIVED = {"shear_modulus": ("youngs_modulus", "poisson_ratio"), "contact_stiffness": ("wheel_load",)}
+"""Derived-by-default fields and what they are derived from."""
+
+
+def _validate(obj) -> None:
+    """Check and convert every described field of ``obj`` (a frozen dataclass) in place."""
     for f in dataclasses.fields(obj):
         value = getattr(obj, f.name)
-        if f.name in units and value is not None:
-            _check_positive(f.name, value, units[f.name], f.name in allow_zero)
+        if "info" in f.metadata and not (value is None and f.name in _DERIVED):
+            object.__setattr__(obj, f.name, check_parameter(f.name, value))
 
 
-TRACK_UNITS = {
-    "bending_stiffness": "N m^2",
-    "mass_per_length": "kg/m",
-    "shear_coefficient": "1",
-    "youngs_modulus": "Pa",
-    "shear_modulus": "Pa",
-    "density": "kg/m^3",
-    "pad_stiffness": "N/m",
-    "pad_damping": "N s/m",
-    "sleeper_mass": "kg",
-    "sleeper_spacing": "m",
-    "ballast_stiffness": "N/m",
-    "ballast_damping": "N s/m",
-}
-WHEEL_UNITS = {"wheel_mass": "kg", "wheel_load": "N", "contact_stiffness": "N/m"}
-UNITS = {**TRACK_UNITS, **WHEEL_UNITS}
-"""SI unit of every parameter name of :class:`Track` and :class:`Wheel`."""
+STEEL_POISSON_RATIO = 0.3
 
 
 @dataclass(frozen=True)
 class Track:
     """A rail on discrete, periodic supports: railpad, rigid sleeper, ballast.
 
+    Each parameter's unit, name, symbol, Table 1 levels and plausible range are
+    in :data:`PARAMETERS`; the defaults are the paper's nominal track (Table 1 as
+    reconstructed in the book's notes). Values are converted to float and
+    checked (:func:`check_parameter`).
+
     Parameters
     ----------
     bending_stiffness : float
-        Rail bending stiffness EI, N m^2.
+        Rail bending stiffness EI [N m2].
     mass_per_length : float
-        Rail mass per unit length rho*A, kg/m.
+        Rail mass per unit length rho*A [kg m-1].
     shear_coefficient : float
-        Timoshenko shear coefficient kappa, dimensionless (0.34 in the paper).
-    youngs_modulus, shear_modulus : float
-        Rail steel E and G, Pa. With ``density`` they give the cross-section
-        area A = rho*A / rho and second moment I = EI / E that the Timoshenko
-        beam needs (shear stiffness kappa*A*G, rotary inertia rho*I).
+        Timoshenko shear coefficient kappa [1] (0.34 in the paper).
+    youngs_modulus : float
+        Young's modulus of the rail steel E [Pa].
+    poisson_ratio : float
+        Poisson's ratio of the rail steel nu [1]; gives the default shear modulus.
+    shear_modulus : float or None
+        Shear modulus of the rail steel G [Pa]; ``None`` (default) derives it,
+        G = E / (2 (1 + nu)). It is a field, not a property, so that G can be
+        set on its own (the Euler-Bernoulli limit kAG -> infinity, sweeps of G).
+        With ``density`` E and G give the area A = rho*A / rho and second moment
+        I = EI / E that the Timoshenko beam needs (shear stiffness kappa*A*G,
+        rotary inertia rho*I).
     density : float
-        Rail steel density rho, kg/m^3.
-    pad_stiffness, pad_damping : float
-        Railpad Kelvin-Voigt stiffness k_p (N/m) and damping c_p (N s/m).
+        Rail steel density rho [kg m-3].
     sleeper_mass : float
-        Mass of the rigid sleeper per rail (half a sleeper) M_s, kg.
+        Mass of the rigid sleeper per rail (half a sleeper) M_s [kg].
     sleeper_spacing : float
-        Distance between sleepers l_s, m.
+        Distance between sleepers l_s [m].
+    pad_stiffness, pad_damping : float
+        Railpad Kelvin-Voigt stiffness k_p [N m-1] and damping c_p [N s m-1].
     ballast_stiffness, ballast_damping : float
-        Ballast/subgrade Kelvin-Voigt stiffness k_b (N/m) and damping c_b (N s/m).
+        Ballast/subgrade Kelvin-Voigt stiffness k_b [N m-1] and damping c_b [N s m-1].
     name : str
         A label; not used in computations.
+
+    Notes
+    -----
+    ``dataclasses.replace(track, youngs_modulus=...)`` keeps the shear modulus
+    already derived; :func:`with_parameters` derives it again unless it is given.
+
+    References
+    ----------
+    .. [1] Sadri, M., Steenbergen, M. (2018). Effects of railway track design on the
+       expected degradation: parametric study on energy dissipation. Journal of Sound
+       and Vibration 419, 281-301. https://doi.org/10.1016/j.jsv.2018.01.028
     """
 
-    bending_stiffness: float = 4.25e6
-    mass_per_length: float = 54.4
-    shear_coefficient: float = 0.34
-    youngs_modulus: float = STEEL_YOUNGS_MODULUS
-    shear_modulus: float = STEEL_YOUNGS_MODULUS / (2 * (1 + STEEL_POISSON_RATIO))
-    density: float = STEEL_DENSITY
-    pad_stiffness: float = 1000e6
-    pad_damping: float = 30e3
-    sleeper_mass: float = 142.5
-    sleeper_spacing: float = 0.6
-    ballast_stiffness: float = 50e6
-    ballast_damping: float = 55e3
+    bending_stiffness: float = field(default=4.25e6, metadata=_info(
+        "N m2", "rail bending stiffness", "EI", (1e5, 1e8), display=(1e-6, "MN m²")))
+    mass_per_length: float = field(default=54.4, metadata=_info(
+        "kg m-1", "rail mass per unit length", r"\rho A", (5.0, 300.0), display=(1.0, "kg/m")))
+    shear_coefficient: float = field(default=0.34, metadata=_info(
+        "1", "Timoshenko shear coefficient of the rail", r"\kappa", (0.01, 1.0)))
+    youngs_modulus: float = field(default=210e9, metadata=_info(
+        "Pa", "Young's modulus of the rail steel", "E", (1e10, 1e12), display=_GPA))
+    poisson_ratio: float = field(default=STEEL_POISSON_RATIO, metadata=_info(
+        "1", "Poisson's ratio of the rail steel", r"\nu", (0.0, 0.5), zero_allowed=True))
+    shear_modulus: float | None = field(default=None, metadata=_info(
+        "Pa", "shear modulus of the rail steel", "G", (1e9, 1e12), display=_GPA))
+    density: float = field(default=7850.0, metadata=_info(
+        "kg m-3", "density of the rail steel", r"\rho", (1e3, 2e4)))
+    sleeper_mass: float = field(default=142.5, metadata=_info(
+        "kg", "sleeper mass per rail", r"M_\mathrm{s}", (10.0, 2000.0), levels=(50.0, 142.5, 202.0)))
+    sleeper_spacing: float = field(default=0.6, metadata=_info(
+        "m", "sleeper spacing", r"l_\mathrm{s}", (0.2, 2.0), levels=(0.5, 0.6, 0.7)))
+    pad_stiffness: float = field(default=1000e6, metadata=_info(
+        "N m-1", "railpad stiffness", r"k_\mathrm{p}", (1e6, 1e10), display=_MN,
+        levels=(30e6, 1000e6, 1000e6)))
+    pad_damping: float = field(default=30e3, metadata=_info(
+        "N s m-1", "railpad damping", r"c_\mathrm{p}", (1e2, 1e7), zero_allowed=True, display=_KNS,
+        levels=(20e3, 30e3, 1970e3)))
+    ballast_stiffness: float = field(default=50e6, metadata=_info(
+        "N m-1", "ballast/subgrade stiffness", r"k_\mathrm{b}", (1e6, 1e10), display=_MN,
+        levels=(30e6, 50e6, 200e6)))
+    ballast_damping: float = field(default=55e3, metadata=_info(
+        "N s m-1", "ballast/subgrade damping", r"c_\mathrm{b}", (1e2, 1e7), zero_allowed=True, display=_KNS))
     name: str = field(default="nominal", compare=False)
 
     def __post_init__(self):
-        _check_fields(self, TRACK_UNITS, allow_zero=("pad_damping", "ballast_damping"))
+        _validate(self)
+        if self.shear_modulus is None:
+            object.__setattr__(self, "shear_modulus", self.youngs_modulus / (2 * (1 + self.poisson_ratio)))
+            check_parameter("shear_modulus", self.shear_modulus)
+        if not isinstance(self.name, str):
+            raise ValueError(f"name must be a str label; got {type(self.name).__name__} {self.name!r}")
 
     @property
     def area(self) -> float:
-        """Rail cross-section area A = rho*A / rho, m^2."""
+        """Rail cross-section area A = rho*A / rho [m2]."""
         return self.mass_per_length / self.density
 
     @property
     def second_moment(self) -> float:
-        """Rail second moment of area I = EI / E, m^4."""
+        """Rail second moment of area I = EI / E [m4]."""
         return self.bending_stiffness / self.youngs_modulus
 
     @property
     def shear_stiffness(self) -> float:
-        """Timoshenko shear stiffness kappa*A*G, N."""
+        """Timoshenko shear stiffness kappa*A*G [N]."""
         return self.shear_coefficient * self.area * self.shear_modulus
 
     @property
     def rotary_inertia(self) -> float:
-        """Rotary inertia per length rho*I, kg m."""
+        """Rotary inertia per length rho*I [kg m]."""
         return self.density * self.second_moment
 
     @property
     def support_static_stiffness(self) -> float:
-        """Pad and ballast in series, k_p k_b / (k_p + k_b), N/m (eq 49)."""
+        """Pad and ballast in series, k_p k_b / (k_p + k_b) [N m-1] (eq 49)."""
         kp, kb = self.pad_stiffness, self.ballast_stiffness
         return kp * kb / (kp + kb)
 
 
 def hertz_stiffness(wheel_load: float) -> float:
-    """Linearised Hertz contact stiffness k_H = (3e22 Q)^(1/3), N/m.
+    """Linearised Hertz contact stiffness k_H = (3e22 Q)^(1/3).
 
-    Paper, Section 3 (ref. [37]); the extraction prints the cube root over the
-    constant only, which is dimensionally wrong (see the book's notes).
+    Paper, Section 3 (ref. [37] there); the extraction prints the cube root over
+    the constant only, which is dimensionally wrong (see the book's notes).
 
     Parameters
     ----------
     wheel_load : float
-        Static wheel load Q, N.
+        Static wheel load Q [N].
+
+    Returns
+    -------
+    float
+        Contact stiffness k_H [N m-1].
+
+    References
+    ----------
+    .. [1] Sadri & Steenbergen (2018), Section 3. https://doi.org/10.1016/j.jsv.2018.01.028
     """
-    _check_positive("wheel_load", wheel_load, "N")
-    return (3e22 * wheel_load) ** (1.0 / 3.0)
+    return (3e22 * check_parameter("wheel_load", wheel_load)) ** (1.0 / 3.0)
 
 
 @dataclass(frozen=True)
@@ -153,26 +329,66 @@ class Wheel:
     Parameters
     ----------
     wheel_mass : float
-        Unsprung mass per wheel m_w, kg.
+        Unsprung mass per wheel m_w [kg].
     wheel_load : float
-        Static wheel load Q (half the axle load), N.
+        Static wheel load Q (half the axle load) [N].
     contact_stiffness : float or None
-        Linearised Hertz stiffness k_H, N/m; ``None`` derives it from the wheel
-        load with :func:`hertz_stiffness`.
+        Linearised Hertz stiffness k_H [N m-1]; ``None`` derives it from the
+        wheel load with :func:`hertz_stiffness`.
+
+    References
+    ----------
+    .. [1] Sadri & Steenbergen (2018), Section 3 and Table 1.
+       https://doi.org/10.1016/j.jsv.2018.01.028
     """
 
-    wheel_mass: float = 900.0
-    wheel_load: float = 100e3
-    contact_stiffness: float | None = None
+    wheel_mass: float = field(default=900.0, metadata=_info(
+        "kg", "unsprung wheel mass", r"m_\mathrm{w}", (50.0, 1e4), levels=(600.0, 900.0, 1200.0)))
+    wheel_load: float = field(default=100e3, metadata=_info(
+        "N", "static wheel load", "Q", (1e3, 1e6), display=(1e-3, "kN")))
+    contact_stiffness: float | None = field(default=None, metadata=_info(
+        "N m-1", "linearised Hertz contact stiffness", r"k_\mathrm{H}", (1e7, 1e11), display=_MN))
 
     def __post_init__(self):
-        _check_fields(self, WHEEL_UNITS)
+        _validate(self)
         if self.contact_stiffness is None:
             object.__setattr__(self, "contact_stiffness", hertz_stiffness(self.wheel_load))
 
 
+def _collect() -> dict[str, ParameterInfo]:
+    out = {}
+    for cls in (Track, Wheel):
+        for f in dataclasses.fields(cls):
+            if "info" in f.metadata:
+                out[f.name] = dataclasses.replace(f.metadata["info"], name=f.name)
+    return out
+
+
+PARAMETERS: Mapping[str, ParameterInfo] = types.MappingProxyType(_collect())
+"""Every :class:`Track` and :class:`Wheel` parameter name -> its :class:`ParameterInfo`."""
+
+UNITS: Mapping[str, str] = types.MappingProxyType({n: p.units for n, p in PARAMETERS.items()})
+"""SI unit (UDUNITS grammar) of every parameter name of :class:`Track` and :class:`Wheel`."""
+
+TABLE1: Mapping[str, tuple[float, float, float]] = types.MappingProxyType(
+    {n: p.levels for n, p in PARAMETERS.items() if p.levels is not None})
+"""Table 1 (reconstructed): parameter -> (lower, nominal, upper), SI units.
+The rail profile varies from "54E1 (paper)" (nominal) to "60E1 (paper)"."""
+
+TRACK_PARAMETERS = tuple(f.name for f in dataclasses.fields(Track) if f.name in PARAMETERS)
+WHEEL_PARAMETERS = tuple(f.name for f in dataclasses.fields(Wheel))
+
+
+def parameter_info(name: str) -> ParameterInfo:
+    """The :class:`ParameterInfo` of parameter ``name``; ValueError lists the valid names."""
+    try:
+        return PARAMETERS[name]
+    except KeyError:
+        raise ValueError(f"unknown parameter {name!r}; valid: {sorted(PARAMETERS)}") from None
+
+
 NOMINAL_TRACK = Track()
-"""The paper's nominal track (Table 1 as reconstructed in NOTES.md)."""
+"""The paper's nominal track (Table 1 as reconstructed in the book's notes)."""
 NOMINAL_WHEEL = Wheel()
 """The paper's nominal wheel: 900 kg unsprung mass, 100 kN static load."""
 
@@ -185,17 +401,6 @@ RAIL_PROFILES = {
 """Rail profiles: the values the paper uses (labelled "paper") and the standard
 EN 13674-1 section values (I = 2337.9 cm^4 and 3038.3 cm^4)."""
 
-TABLE1 = {
-    "sleeper_mass": (50.0, 142.5, 202.0),
-    "sleeper_spacing": (0.5, 0.6, 0.7),
-    "pad_stiffness": (30e6, 1000e6, 1000e6),
-    "pad_damping": (20e3, 30e3, 1970e3),
-    "ballast_stiffness": (30e6, 50e6, 200e6),
-    "wheel_mass": (600.0, 900.0, 1200.0),
-}
-"""Table 1 (reconstructed): parameter -> (lower, nominal, upper), SI units.
-The rail profile varies from "54E1 (paper)" (nominal) to "60E1 (paper)"."""
-
 
 def rail_profile(name: str, track: Track = NOMINAL_TRACK) -> Track:
     """Return ``track`` with the rail of profile ``name`` (a key of RAIL_PROFILES)."""
@@ -207,20 +412,19 @@ def rail_profile(name: str, track: Track = NOMINAL_TRACK) -> Track:
 def with_parameters(track: Track, wheel: Wheel, **values) -> tuple[Track, Wheel]:
     """Return copies of ``track`` and ``wheel`` with named parameters replaced.
 
-    Unknown names raise ValueError listing the valid ones. Replacing the wheel
-    load without a contact stiffness re-derives the Hertz stiffness.
+    Unknown names raise ValueError listing the valid ones; values are checked
+    as by :func:`check_parameter`. A derived parameter (the shear modulus from
+    E and nu, the contact stiffness from the wheel load) is derived again when
+    what it depends on is replaced and it is not given itself.
     """
-    tnames = {f.name for f in dataclasses.fields(Track)} - {"name"}
-    wnames = {f.name for f in dataclasses.fields(Wheel)}
-    unknown = set(values) - tnames - wnames
+    unknown = set(values) - set(PARAMETERS)
     if unknown:
-        raise ValueError(
-            f"unknown parameter name(s) {sorted(unknown)}; valid: {sorted(tnames | wnames)}"
-        )
-    t = {k: v for k, v in values.items() if k in tnames}
-    w = {k: v for k, v in values.items() if k in wnames}
-    if "wheel_load" in w and "contact_stiffness" not in w:
-        w["contact_stiffness"] = None
+        raise ValueError(f"unknown parameter name(s) {sorted(unknown)}; valid: {sorted(PARAMETERS)}")
+    for derived, sources in _DERIVED.items():
+        if derived not in values and any(s in values for s in sources):
+            values[derived] = None
+    t = {k: v for k, v in values.items() if k in TRACK_PARAMETERS}
+    w = {k: v for k, v in values.items() if k in WHEEL_PARAMETERS}
     return dataclasses.replace(track, **t), dataclasses.replace(wheel, **w)
 
 
@@ -233,14 +437,9 @@ def track_and_wheel(namespace: dict, track: Track = NOMINAL_TRACK,
     a chapter's ``parameters`` cell (one variable per physical parameter, SI
     units) becomes validated objects: ``track, wheel = track_and_wheel(globals())``.
     """
-    names = {f.name for f in dataclasses.fields(Track)} | {f.name for f in dataclasses.fields(Wheel)}
-    names.discard("name")
-    return with_parameters(track, wheel, **{k: v for k, v in namespace.items() if k in names})
+    return with_parameters(track, wheel, **{k: v for k, v in namespace.items() if k in PARAMETERS})
 
 
-def parameters_dict(track: Track, wheel: Wheel) -> dict:
-    """All parameters of ``track`` and ``wheel`` as a flat dict (SI units)."""
-    out = dataclasses.asdict(track)
-    out.pop("name")
-    out.update(dataclasses.asdict(wheel))
-    return out
+def parameters_dict(track: Track, wheel: Wheel) -> dict[str, float]:
+    """All parameters of ``track`` and ``wheel`` as a flat dict (SI units, derived ones resolved)."""
+    return {n: getattr(track, n) for n in TRACK_PARAMETERS} | {n: getattr(wheel, n) for n in WHEEL_PARAMETERS}
