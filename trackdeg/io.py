@@ -1,28 +1,41 @@
 """Reading and writing trackdeg results as self-describing NetCDF4 files.
 
-Every result file carries ``units`` and ``long_name`` on all variables and
-coordinates, plus global provenance attributes (package version, git commit,
-creation time and the parameters of the run). Complex variables are stored as
-real arrays with a trailing dimension ``part`` = ``["re", "im"]`` because
-NetCDF4 has no portable complex type; :func:`load_results` reassembles them.
+A chapter's results are one file: a single :class:`xarray.Dataset`, or several
+in groups (an :class:`xarray.DataTree`, or a mapping ``{group: Dataset}``), each
+group as it was computed, with no renaming to merge. Every variable and
+coordinate carries ``units`` (UDUNITS) and ``long_name``; every group records
+the track, wheel and numerics it was solved with (:func:`run_attributes`); the
+root carries CF global attributes (``Conventions``, ``title``, ``source``,
+``references``, ``history``) and the provenance of the code
+(:func:`version_info`: release, commit, dirty state).
+
+Complex variables are stored as real arrays with a trailing dimension
+``part`` = ``["re", "im"]`` because NetCDF4 has no portable complex type;
+:func:`load_results` and :func:`load_tree` reassemble them. Every file is
+written through :func:`atomic_write`: a reader sees the old file or the new
+one, never half of one.
 """
 
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import datetime as _dt
 import importlib.metadata
 import numbers
 import os
+import re
 import subprocess
-import tempfile
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import xarray as xr
 
-__all__ = ["save_results", "load_results", "COMPLEX_DIM", "COMPLEX_CONVENTION"]
+__all__ = ["save_results", "load_results", "load_tree", "atomic_write", "check_writable",
+           "run_attributes", "version_info", "VersionInfo", "COMPLEX_DIM", "COMPLEX_CONVENTION",
+           "CONVENTIONS", "REFERENCES"]
 
 COMPLEX_DIM = "part"
 COMPLEX_PARTS = ("re", "im")
@@ -31,72 +44,102 @@ COMPLEX_CONVENTION = (
     "'part' = ['re', 'im'] holding the real and imaginary parts"
 )
 REQUIRED_ATTRS = ("units", "long_name")
+CONVENTIONS = "CF-1.11"
+REFERENCES = ("Sadri, M. and Steenbergen, M. (2018): Effects of railway track design on the expected "
+              "degradation: parametric study on energy dissipation. Journal of Sound and Vibration 419, "
+              "281-301, doi:10.1016/j.jsv.2018.01.028")
+SOURCE = "trackdeg {version}: frequency-domain model of a moving wheel on a rail on discrete periodic supports"
 
 
-def _package_version() -> str:
-    """Return the installed version of trackdeg.
+# ----------------------------------------------------------------------------- provenance
+@dataclasses.dataclass(frozen=True)
+class VersionInfo:
+    """Which code produced a result.
 
-    Returns
-    -------
-    str
-        Version string from the package metadata, or ``"unknown"`` when
-        trackdeg is not installed.
+    Parameters
+    ----------
+    version : str
+        Full version, setuptools-scm style (``0.1.dev12+gc0f523d.d20261216``
+        when the tree is dirty).
+    release : str
+        Public part of the version (``0.1.dev12``).
+    commit : str
+        Full git commit hash, or ``"unknown"``.
+    dirty : bool or None
+        Whether the work tree had uncommitted changes; ``None`` when unknown.
     """
+
+    version: str
+    release: str
+    commit: str
+    dirty: bool | None
+
+    @property
+    def attrs(self) -> dict[str, Any]:
+        """NetCDF global attributes (``git_dirty`` is 1, 0 or ``"unknown"``)."""
+        dirty = "unknown" if self.dirty is None else int(self.dirty)
+        return {"trackdeg_version": self.version, "trackdeg_release": self.release,
+                "git_commit": self.commit, "git_dirty": dirty}
+
+
+def _git(*args: str) -> str | None:
+    """Output of ``git args`` run in the package folder, or None."""
+    try:
+        proc = subprocess.run(["git", *args], cwd=Path(__file__).resolve().parent, capture_output=True,
+                              text=True, timeout=10, check=False)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return proc.stdout.strip() if proc.returncode == 0 else None
+
+
+def _installed_version() -> str:
     try:
         return importlib.metadata.version("trackdeg")
     except importlib.metadata.PackageNotFoundError:
         return "unknown"
 
 
-def _git_commit() -> str:
-    """Return the commit hash of the repository holding this package.
+def version_info() -> VersionInfo:
+    """The version of the running trackdeg, from its git repository when it has one.
+
+    In a git work tree the version is computed now by setuptools-scm (so a
+    commit or an edit since installation is seen) and the commit and dirty
+    state come from git; otherwise from the installed metadata (a
+    setuptools-scm version ``...+g<hash>[.d<date>]`` still tells the commit
+    prefix and whether the tree was dirty at build time).
 
     Returns
     -------
-    str
-        Output of ``git rev-parse HEAD`` run in the package folder, or
-        ``"unknown"`` when git is missing, the folder is not a repository or
-        the repository has no commit yet.
+    VersionInfo
     """
-    try:
-        proc = subprocess.run(
-            ["git", "rev-parse", "HEAD"],
-            cwd=Path(__file__).resolve().parent,
-            capture_output=True,
-            text=True,
-            timeout=10,
-            check=False,
-        )
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-    commit = proc.stdout.strip()
-    if proc.returncode != 0 or not commit:
-        return "unknown"
-    return commit
+    commit = _git("rev-parse", "HEAD")
+    if commit:
+        status = _git("status", "--porcelain", "--untracked-files=no")
+        dirty = None if status is None else bool(status)
+        version = _installed_version()
+        with contextlib.suppress(Exception):
+            from setuptools_scm import get_version
+
+            version = get_version(root=str(Path(_git("rev-parse", "--show-toplevel") or ".")))
+        return VersionInfo(version, version.split("+")[0], commit, dirty)
+    version = _installed_version()
+    local = version.partition("+")[2]
+    match = re.match(r"g([0-9a-f]+)", local)
+    dirty = bool(re.search(r"\.d\d{8}$", local)) if match else None
+    return VersionInfo(version, version.split("+")[0], match.group(1) if match else "unknown", dirty)
 
 
 def _attr_value(value: Any) -> Any:
-    """Convert a parameter value into a NetCDF attribute value.
+    """A parameter value as a NetCDF attribute value.
 
-    Parameters
-    ----------
-    value : object
-        Parameter value.
-
-    Returns
-    -------
-    int, float, str or numpy.ndarray
-        Booleans become ``0``/``1``, numbers stay numbers, ``None`` becomes
-        ``"None"``, sequences of numbers become numeric arrays and anything
-        else becomes its ``str``.
+    Booleans become 0/1, numbers stay numbers, ``None`` becomes ``"None"``,
+    sequences of numbers become numeric arrays, anything else its ``str``.
     """
     if isinstance(value, np.generic):
         value = value.item()
     if value is None:
         return "None"
-    if isinstance(value, bool):
-        return int(value)
-    if isinstance(value, numbers.Integral):
+    if isinstance(value, (bool, numbers.Integral)):
         return int(value)
     if isinstance(value, numbers.Real):
         return float(value)
@@ -111,125 +154,242 @@ def _attr_value(value: Any) -> Any:
     return str(value)
 
 
-def _check_metadata(dataset: xr.Dataset) -> None:
-    """Check that every variable and coordinate is documented.
+def run_attributes(track=None, wheel=None, numerics=None, beam: str | None = None) -> dict[str, Any]:
+    """Attributes recording what a result was solved with.
 
     Parameters
     ----------
-    dataset : xarray.Dataset
-        Dataset to check.
+    track : Track, optional
+        Its parameters as attributes named like the fields (SI units, see
+        :data:`trackdeg.UNITS`) and ``track_name``.
+    wheel : Wheel, optional
+        Its parameters (the contact stiffness resolved).
+    numerics : Numerics, optional
+        Its fields as ``numerics_<field>`` (``"None"`` where derived).
+    beam : str, optional
+        The beam theory, ``beam``.
+
+    Returns
+    -------
+    dict
+        Attribute name -> NetCDF attribute value.
+    """
+    from .parameters import TRACK_PARAMETERS, WHEEL_PARAMETERS
+
+    out: dict[str, Any] = {}
+    if track is not None:
+        out.update({n: getattr(track, n) for n in TRACK_PARAMETERS}, track_name=track.name)
+    if wheel is not None:
+        out.update({n: getattr(wheel, n) for n in WHEEL_PARAMETERS})
+    if numerics is not None:
+        out.update({f"numerics_{f.name}": _attr_value(getattr(numerics, f.name))
+                    for f in dataclasses.fields(numerics)})
+    if beam is not None:
+        out["beam"] = beam
+    return {k: _attr_value(v) for k, v in out.items()}
+
+
+# ----------------------------------------------------------------------------- atomic writes
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # exists, other user
+        return True
+    return True
+
+
+def _remove_stale_temporaries(path: Path) -> None:
+    """Remove ``.<name>.<pid>.tmp`` files left by killed writers of ``path``."""
+    for tmp in path.parent.glob(f".{glob_escape(path.name)}.*.tmp"):
+        pid = tmp.name[len(path.name) + 2:-4]
+        if pid.isdigit() and not _pid_alive(int(pid)):
+            with contextlib.suppress(OSError):
+                tmp.unlink()
+
+
+def glob_escape(name: str) -> str:
+    """``name`` with the glob metacharacters escaped."""
+    return re.sub(r"([*?\[])", r"[\1]", name)
+
+
+def check_writable(path: str | os.PathLike) -> Path:
+    """Refuse, before any work, an output path that cannot be written.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Output file.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``, resolved.
 
     Raises
     ------
     ValueError
-        If a data variable or coordinate lacks a ``units`` or ``long_name``
-        attribute; the message names the variable and the missing attributes.
+        If ``path`` is a directory, or its folder (the nearest existing one)
+        is not a directory or not writable.
     """
+    path = Path(path).resolve()
+    if path.is_dir():
+        raise ValueError(f"output path {path} is a directory; give a file name")
+    folder = path.parent
+    while not folder.exists():
+        folder = folder.parent
+    if not folder.is_dir() or not os.access(folder, os.W_OK | os.X_OK):
+        raise ValueError(f"cannot write {path}: {folder} is not a writable folder")
+    return path
+
+
+def atomic_write(path: str | os.PathLike, write: Callable[[Path], Any], *, mode: int = 0o644) -> Path:
+    """Write a file so that readers see the old content or the new, never part of it.
+
+    ``write(tmp)`` writes a temporary file ``.<name>.<pid>.tmp`` in the target's
+    folder; it is flushed to disk, given ``mode`` and moved over ``path`` with
+    :func:`os.replace`. On any failure (or Ctrl-C) the temporary file is
+    removed and a previous file at ``path`` is left untouched; temporary files
+    of killed writers are removed on the next write.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Target file. Missing parent folders are created.
+    write : callable
+        Called with the temporary path; writes the whole content there.
+    mode : int
+        Permission bits of the new file.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
+    path = check_writable(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    _remove_stale_temporaries(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        write(tmp)
+        with open(tmp, "rb+") as fh:
+            os.fsync(fh.fileno())
+        os.chmod(tmp, mode)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            tmp.unlink()
+        raise
+    with contextlib.suppress(OSError):
+        fd = os.open(path.parent, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+    return path
+
+
+# ----------------------------------------------------------------------------- datasets
+def _check_metadata(dataset: xr.Dataset, group: str = "/") -> None:
+    """Raise ValueError naming a variable or coordinate without ``units`` or ``long_name``."""
     for name, var in dataset.variables.items():
         missing = [a for a in REQUIRED_ATTRS if a not in var.attrs]
         if missing:
             kind = "coordinate" if name in dataset.coords else "data variable"
-            raise ValueError(
-                f"{kind} {name!r} is missing attribute(s) {', '.join(missing)}"
-            )
+            where = "" if group == "/" else f" of group {group!r}"
+            raise ValueError(f"{kind} {name!r}{where} is missing attribute(s) {', '.join(missing)}")
 
 
 def _encode_complex(dataset: xr.Dataset) -> xr.Dataset:
-    """Split complex variables into a trailing real/imaginary dimension.
-
-    Parameters
-    ----------
-    dataset : xarray.Dataset
-        Dataset possibly holding complex data variables or coordinates.
-
-    Returns
-    -------
-    xarray.Dataset
-        Copy of ``dataset`` in which each complex variable is real with a
-        trailing ``part`` dimension and a ``complex_convention`` attribute.
-
-    Raises
-    ------
-    ValueError
-        If the dataset already uses the ``part`` dimension name or holds a
-        complex dimension coordinate.
-    """
-    complex_names = [
-        name for name, var in dataset.variables.items() if var.dtype.kind == "c"
-    ]
+    """A copy of ``dataset`` with each complex variable split along a trailing ``part`` dimension."""
+    complex_names = [name for name, var in dataset.variables.items() if var.dtype.kind == "c"]
     if not complex_names:
         return dataset.copy()
     if COMPLEX_DIM in dataset.dims or COMPLEX_DIM in dataset.variables:
-        raise ValueError(
-            f"dimension name {COMPLEX_DIM!r} is reserved for complex variables"
-        )
+        raise ValueError(f"dimension name {COMPLEX_DIM!r} is reserved for complex variables")
     out = dataset.copy()
     for name in complex_names:
         if name in dataset.dims:
             raise ValueError(f"dimension coordinate {name!r} cannot be complex")
         var = dataset[name]
-        parts = xr.concat(
-            [var.real, var.imag],
-            dim=xr.DataArray(list(COMPLEX_PARTS), dims=COMPLEX_DIM),
-        ).transpose(..., COMPLEX_DIM)
-        parts = parts.drop_vars(COMPLEX_DIM)
+        parts = xr.concat([var.real, var.imag], dim=xr.DataArray(list(COMPLEX_PARTS), dims=COMPLEX_DIM))
+        parts = parts.transpose(..., COMPLEX_DIM).drop_vars(COMPLEX_DIM)
         parts.attrs = dict(var.attrs, complex_convention=COMPLEX_CONVENTION)
         parts.encoding = {}
         if name in dataset.coords:
             out = out.drop_vars(name).assign_coords({name: parts})
         else:
             out[name] = parts
-    out = out.assign_coords(
-        {
-            COMPLEX_DIM: (
-                COMPLEX_DIM,
-                np.array(COMPLEX_PARTS, dtype=object),
-                {"units": "1", "long_name": "real (re) or imaginary (im) part"},
-            )
-        }
-    )
+    part = (COMPLEX_DIM, np.array(COMPLEX_PARTS, dtype=object),
+            {"units": "1", "long_name": "real (re) or imaginary (im) part"})
+    out = out.assign_coords({COMPLEX_DIM: part})
+    out.attrs["complex_convention"] = COMPLEX_CONVENTION
     return out
 
 
-def _fsync_directory(directory: Path) -> None:
-    """Flush a directory entry to disk where the platform allows it.
+def _decode_complex(ds: xr.Dataset) -> xr.Dataset:
+    """Reassemble the variables :func:`_encode_complex` split."""
+    if COMPLEX_DIM not in ds.dims:
+        return ds
+    for name in list(ds.variables):
+        var = ds[name]
+        if name == COMPLEX_DIM or COMPLEX_DIM not in var.dims:
+            continue
+        values = (var.sel({COMPLEX_DIM: COMPLEX_PARTS[0]}, drop=True)
+                  + 1j * var.sel({COMPLEX_DIM: COMPLEX_PARTS[1]}, drop=True))
+        values.attrs = {k: v for k, v in var.attrs.items() if k != "complex_convention"}
+        if name in ds.coords:
+            ds = ds.drop_vars(name).assign_coords({name: values})
+        else:
+            ds[name] = values
+    if not any(COMPLEX_DIM in v.dims for n, v in ds.variables.items() if n != COMPLEX_DIM):
+        ds = ds.drop_vars(COMPLEX_DIM)
+    ds.attrs.pop("complex_convention", None)
+    return ds
+
+
+def _as_groups(results) -> dict[str, xr.Dataset]:
+    """``{path: Dataset}`` of a Dataset (the root), a DataTree or a mapping of Datasets."""
+    if isinstance(results, xr.Dataset):
+        return {"/": results}
+    if isinstance(results, xr.DataTree):
+        return {node.path: node.to_dataset(inherit=False) for node in results.subtree}
+    if isinstance(results, Mapping):
+        groups = {"/": xr.Dataset()}
+        for name, ds in results.items():
+            if not isinstance(ds, xr.Dataset):
+                raise TypeError(f"group {name!r}: expected an xarray.Dataset, got {type(ds).__name__}")
+            key = "/" + str(name).strip("/")
+            if key == "/":
+                groups["/"] = ds
+            else:
+                groups[key] = ds
+        return groups
+    raise TypeError(f"expected an xarray.Dataset, DataTree or mapping of Datasets, got {type(results).__name__}")
+
+
+def save_results(results, path: str | os.PathLike, parameters: Mapping | None = None, *,
+                 track=None, wheel=None, numerics=None, beam: str | None = None,
+                 title: str | None = None) -> Path:
+    """Write a chapter's results to one NetCDF4 file, atomically (:func:`atomic_write`).
 
     Parameters
     ----------
-    directory : pathlib.Path
-        Directory whose entries were changed.
-    """
-    with contextlib.suppress(OSError):
-        fd = os.open(directory, os.O_RDONLY)
-        try:
-            os.fsync(fd)
-        finally:
-            os.close(fd)
-
-
-def save_results(
-    dataset: xr.Dataset,
-    path: str | os.PathLike,
-    parameters: dict | None = None,
-) -> Path:
-    """Write a results dataset to NetCDF4 atomically.
-
-    The dataset is written to a temporary file in the target directory,
-    flushed to disk, given mode ``0o644`` and moved over ``path`` with
-    :func:`os.replace`. If anything fails the temporary file is removed and
-    a previous file at ``path`` is left untouched.
-
-    Parameters
-    ----------
-    dataset : xarray.Dataset
-        Results to store. Every data variable and coordinate must carry
-        ``units`` and ``long_name`` attributes.
+    results : xarray.Dataset, xarray.DataTree or mapping of str to xarray.Dataset
+        One dataset (written as the root group) or several, each written as a
+        group under its name, as computed (no renaming to merge). Every data
+        variable and coordinate must carry ``units`` and ``long_name``.
     path : str or os.PathLike
-        Target file. Missing parent directories are created.
-    parameters : dict, optional
-        Run parameters, stored as global attributes ``param_<name>``.
-        Numbers stay numbers, booleans become integers, ``None`` becomes the
-        string ``"None"``.
+        Target file. Missing parent folders are created.
+    parameters : mapping, optional
+        The run's inputs (a chapter's ``parameters`` cell), stored on the root
+        as ``param_<name>``.
+    track, wheel, numerics, beam : optional
+        What the results were solved with (:func:`run_attributes`); added to
+        every group that does not record its own value of an attribute.
+    title : str, optional
+        CF ``title``; default the root dataset's ``title`` attribute.
 
     Returns
     -------
@@ -239,52 +399,70 @@ def save_results(
     Raises
     ------
     ValueError
-        If a variable or coordinate lacks ``units`` or ``long_name``.
+        If a variable or coordinate lacks ``units`` or ``long_name`` (nothing
+        is written).
 
     Notes
     -----
-    Global attributes added: ``trackdeg_version``, ``git_commit``,
-    ``created`` (UTC, ISO 8601) and one ``param_<name>`` per parameter.
-    Complex variables are stored as real arrays with a trailing dimension
-    ``part`` = ``["re", "im"]``; see :func:`load_results`.
+    Root attributes added: ``Conventions``, ``title``, ``source``,
+    ``references`` (the paper's DOI), ``history`` (appended to a history
+    already present), ``created`` (UTC, ISO 8601), the :class:`VersionInfo`
+    attributes ``trackdeg_version``, ``trackdeg_release``, ``git_commit`` and
+    ``git_dirty``, and one ``param_<name>`` per parameter.
     """
-    if not isinstance(dataset, xr.Dataset):
-        raise TypeError(f"expected an xarray.Dataset, got {type(dataset).__name__}")
-    _check_metadata(dataset)
-    out = _encode_complex(dataset)
-    attrs = dict(dataset.attrs)
-    attrs["trackdeg_version"] = _package_version()
-    attrs["git_commit"] = _git_commit()
-    attrs["created"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
-    if COMPLEX_DIM in out.dims:
-        attrs["complex_convention"] = COMPLEX_CONVENTION
-    for name, value in (parameters or {}).items():
-        attrs[f"param_{name}"] = _attr_value(value)
-    out.attrs = attrs
+    groups = _as_groups(results)
+    for name, ds in groups.items():
+        _check_metadata(ds, name)
+    solved = run_attributes(track, wheel, numerics, beam)
+    encoded = {}
+    for name, ds in groups.items():
+        out = _encode_complex(ds)
+        out.attrs = {k: _attr_value(v) for k, v in {**solved, **out.attrs}.items()}
+        encoded[name] = out
+    root = encoded["/"]
+    info = version_info()
+    now = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+    state = {True: " (dirty work tree)", False: "", None: " (work tree state unknown)"}[info.dirty]
+    history = f"{now} written by trackdeg {info.version} at commit {info.commit}{state}"
+    attrs = {"Conventions": CONVENTIONS, "title": title or root.attrs.get("title", "trackdeg results"),
+             "source": SOURCE.format(version=info.version), "references": REFERENCES,
+             "history": "\n".join(filter(None, [root.attrs.get("history"), history])),
+             "created": now, **info.attrs}
+    root.attrs = {**root.attrs, **attrs,
+                  **{f"param_{k}": _attr_value(v) for k, v in (parameters or {}).items()}}
+    tree = xr.DataTree.from_dict(encoded)
 
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp_name = tempfile.mkstemp(
-        prefix=f".{path.name}.", suffix=".tmp", dir=path.parent
-    )
-    os.close(fd)
-    tmp = Path(tmp_name)
-    try:
-        out.to_netcdf(tmp, engine="netcdf4", format="NETCDF4")
-        with open(tmp, "rb+") as fh:
-            os.fsync(fh.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            tmp.unlink()
-        raise
-    _fsync_directory(path.parent)
-    return path
+    def write(tmp: Path) -> None:
+        if len(encoded) == 1:
+            root.to_netcdf(tmp, engine="netcdf4", format="NETCDF4")
+        else:
+            tree.to_netcdf(tmp, engine="netcdf4", format="NETCDF4")
+
+    return atomic_write(path, write)
 
 
-def load_results(path: str | os.PathLike) -> xr.Dataset:
-    """Read a results file written by :func:`save_results`.
+def load_results(path: str | os.PathLike, group: str | None = None) -> xr.Dataset:
+    """Read one group (default the root) of a file written by :func:`save_results`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        NetCDF4 file to read.
+    group : str, optional
+        Group name; default the root group.
+
+    Returns
+    -------
+    xarray.Dataset
+        Loaded into memory (the file is closed), complex variables reassembled.
+    """
+    with xr.open_dataset(path, engine="netcdf4", group=group) as handle:
+        ds = handle.load()
+    return _decode_complex(ds)
+
+
+def load_tree(path: str | os.PathLike) -> xr.DataTree:
+    """Read every group of a file written by :func:`save_results`.
 
     Parameters
     ----------
@@ -293,29 +471,10 @@ def load_results(path: str | os.PathLike) -> xr.Dataset:
 
     Returns
     -------
-    xarray.Dataset
-        Dataset loaded into memory (the file is closed). Variables with a
-        ``part`` dimension are reassembled into complex arrays and the
-        ``part`` coordinate is dropped when no variable uses it any more.
+    xarray.DataTree
+        Loaded into memory, complex variables reassembled; ``tree["name"]``
+        is the group ``name``, ``tree["name"].to_dataset()`` its Dataset.
     """
-    with xr.open_dataset(path, engine="netcdf4") as handle:
-        ds = handle.load()
-    if COMPLEX_DIM not in ds.dims:
-        return ds
-    for name in list(ds.variables):
-        var = ds[name]
-        if name == COMPLEX_DIM or COMPLEX_DIM not in var.dims:
-            continue
-        values = var.sel({COMPLEX_DIM: COMPLEX_PARTS[0]}, drop=True) + 1j * var.sel(
-            {COMPLEX_DIM: COMPLEX_PARTS[1]}, drop=True
-        )
-        attrs = {k: v for k, v in var.attrs.items() if k != "complex_convention"}
-        values.attrs = attrs
-        if name in ds.coords:
-            ds = ds.drop_vars(name).assign_coords({name: values})
-        else:
-            ds[name] = values
-    if not any(COMPLEX_DIM in v.dims for n, v in ds.variables.items() if n != COMPLEX_DIM):
-        ds = ds.drop_vars(COMPLEX_DIM)
-    ds.attrs.pop("complex_convention", None)
-    return ds
+    with xr.open_datatree(path, engine="netcdf4") as handle:
+        groups = {node.path: _decode_complex(node.to_dataset(inherit=False).load()) for node in handle.subtree}
+    return xr.DataTree.from_dict(groups)

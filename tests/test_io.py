@@ -1,0 +1,151 @@
+"""Results files: groups, CF global attributes, provenance, one atomic write."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import xarray as xr
+
+import trackdeg as td
+from trackdeg import io as tio
+
+
+def _sweep():
+    return xr.Dataset({"energy": ("speed", np.array([0.0, 1.5, 2.5]), {"units": "m2 s-1", "long_name": "E_b/c_b"})},
+                      coords={"speed": ("speed", [0.0, 10.0, 20.0], {"units": "m s-1", "long_name": "train speed"})})
+
+
+def _receptance():
+    return xr.Dataset({"receptance": ("frequency", np.array([1 + 2j, 3 - 1j]), {"units": "m N-1", "long_name": "H"})},
+                      coords={"frequency": ("frequency", [10.0, 20.0], {"units": "Hz", "long_name": "frequency"})},
+                      attrs={"beam": "euler"})
+
+
+def test_groups_round_trip_without_renaming(tmp_path):
+    # two groups with the same dimension name and different coordinates: no renaming to merge
+    other = _sweep().assign_coords(speed=("speed", [5.0, 6.0, 7.0], {"units": "m s-1", "long_name": "train speed"}))
+    path = tio.save_results({"sweep": _sweep(), "fine": other, "receptance": _receptance()}, tmp_path / "c.nc",
+                            {"speed_max_kmh": 300.0}, track=td.NOMINAL_TRACK, wheel=td.NOMINAL_WHEEL,
+                            numerics=td.DEFAULT_NUMERICS, beam="timoshenko")
+    tree = tio.load_tree(path)
+    assert sorted(tree.children) == ["fine", "receptance", "sweep"]
+    np.testing.assert_array_equal(tree["fine"].to_dataset().speed, [5.0, 6.0, 7.0])
+    np.testing.assert_array_equal(tio.load_results(path, "receptance").receptance, [1 + 2j, 3 - 1j])
+    assert tree.attrs["param_speed_max_kmh"] == 300.0
+    # every group records what it was solved with; a group's own value wins
+    for name in ("sweep", "fine", "receptance"):
+        attrs = tree[name].attrs
+        assert attrs["ballast_stiffness"] == td.NOMINAL_TRACK.ballast_stiffness
+        assert attrs["contact_stiffness"] == td.NOMINAL_WHEEL.contact_stiffness
+        assert attrs["numerics_max_frequency"] == td.DEFAULT_NUMERICS.max_frequency
+        assert attrs["numerics_harmonics"] == "None"
+    assert tree["sweep"].attrs["beam"] == "timoshenko" and tree["receptance"].attrs["beam"] == "euler"
+    # the file really has groups (read by plain netCDF4, not xarray)
+    netCDF4 = pytest.importorskip("netCDF4")
+    with netCDF4.Dataset(path) as nc:
+        assert sorted(nc.groups) == ["fine", "receptance", "sweep"]
+
+
+def test_cf_global_attributes_and_history(tmp_path):
+    path = tio.save_results(_sweep().assign_attrs(history="2020-01-01 made by hand"), tmp_path / "s.nc",
+                            title="a test")
+    attrs = tio.load_results(path).attrs
+    assert attrs["Conventions"].startswith("CF-1.")
+    assert attrs["title"] == "a test"
+    assert "10.1016/j.jsv.2018.01.028" in attrs["references"]
+    assert attrs["source"].startswith("trackdeg ")
+    lines = attrs["history"].splitlines()
+    assert lines[0] == "2020-01-01 made by hand" and "written by trackdeg" in lines[1]
+    for key in ("trackdeg_version", "trackdeg_release", "git_commit", "git_dirty", "created"):
+        assert key in attrs
+
+
+def test_provenance_records_a_dirty_tree_as_dirty(monkeypatch):
+    answers = {("rev-parse", "HEAD"): "a" * 40, ("rev-parse", "--show-toplevel"): None}
+    monkeypatch.setattr(tio, "_git", lambda *a: answers.get(a, " M trackdeg/io.py"))
+    info = tio.version_info()
+    assert info.dirty is True and info.commit == "a" * 40 and info.attrs["git_dirty"] == 1
+    monkeypatch.setattr(tio, "_git", lambda *a: answers.get(a, ""))
+    assert tio.version_info().dirty is False
+
+
+def test_provenance_matches_git_in_a_checkout():
+    root = subprocess.run(["git", "rev-parse", "--show-toplevel"], cwd=os.path.dirname(tio.__file__),
+                          capture_output=True, text=True)
+    if root.returncode:
+        pytest.skip("trackdeg is not in a git work tree")
+    head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root.stdout.strip(), capture_output=True, text=True)
+    status = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=root.stdout.strip(),
+                            capture_output=True, text=True)
+    info = tio.version_info()
+    assert info.commit == head.stdout.strip()
+    assert info.dirty is bool(status.stdout.strip())
+    assert info.release in info.version and info.release[0].isdigit()
+
+
+def test_version_from_installed_metadata_when_there_is_no_repository(monkeypatch):
+    monkeypatch.setattr(tio, "_git", lambda *a: None)
+    monkeypatch.setattr(tio, "_installed_version", lambda: "0.1.dev3+gabc1234.d20261216")
+    info = tio.version_info()
+    assert (info.release, info.commit, info.dirty) == ("0.1.dev3", "abc1234", True)
+    monkeypatch.setattr(tio, "_installed_version", lambda: "0.2.0")
+    assert tio.version_info().dirty is None
+
+
+def test_atomic_write_cleans_up_after_a_killed_writer(tmp_path):
+    target = tmp_path / "out.json"
+    # a writer killed with SIGKILL leaves its temporary file behind
+    code = ("import os, sys; from trackdeg.io import atomic_write\n"
+            "def w(tmp):\n    tmp.write_text('half'); os._exit(9)\n"
+            f"atomic_write({str(target)!r}, w)\n")
+    proc = subprocess.run([sys.executable, "-c", code])
+    assert proc.returncode == 9
+    assert [p.name for p in tmp_path.iterdir()][0].startswith(".out.json.")
+    tio.atomic_write(target, lambda tmp: tmp.write_text("whole"))
+    assert [p.name for p in tmp_path.iterdir()] == ["out.json"] and target.read_text() == "whole"
+
+
+def test_atomic_write_leaves_previous_file_on_error(tmp_path):
+    target = tmp_path / "a.txt"
+    tio.atomic_write(target, lambda tmp: tmp.write_text("old"))
+
+    def broken(tmp):
+        tmp.write_text("ne")
+        raise RuntimeError("disk full")
+
+    with pytest.raises(RuntimeError):
+        tio.atomic_write(target, broken)
+    assert target.read_text() == "old" and [p.name for p in tmp_path.iterdir()] == ["a.txt"]
+
+
+def test_unwritable_outputs_are_refused_before_any_work(tmp_path):
+    with pytest.raises(ValueError, match="is a directory"):
+        tio.check_writable(tmp_path)
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    locked.chmod(0o500)
+    try:
+        if os.access(locked, os.W_OK):
+            pytest.skip("running as a user who may write anywhere")
+        with pytest.raises(ValueError, match="not a writable folder"):
+            tio.save_results(_sweep(), locked / "sub" / "r.nc")
+    finally:
+        locked.chmod(0o700)
+    assert tio.check_writable(tmp_path / "new" / "r.nc").name == "r.nc"
+
+
+def test_group_without_units_is_refused_by_name(tmp_path):
+    bad = _sweep()
+    del bad.energy.attrs["units"]
+    with pytest.raises(ValueError, match="'energy' of group '/oat' is missing attribute"):
+        tio.save_results({"good": _sweep(), "oat": bad}, tmp_path / "x.nc")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_parameter_metadata_gives_the_netcdf_attributes():
+    for name, info in td.PARAMETERS.items():
+        assert info.attrs == {"units": td.UNITS[name], "long_name": info.long_name}
