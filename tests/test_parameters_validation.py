@@ -152,7 +152,8 @@ def test_shear_modulus_is_derived_from_e_and_nu():
 
 # --- conversion, booleans, strings -----------------------------------------------------
 
-@pytest.mark.parametrize("value", [50_000_000, np.float32(5e7), np.int64(50_000_000), np.array(5e7), "50e6", " 5.0e+7 "])
+@pytest.mark.parametrize("value", [50_000_000, np.float32(5e7), np.int64(50_000_000), np.array(5e7), "50e6",
+                                   " 5.0e+7 "])
 def test_numbers_and_numeric_strings_are_stored_as_float(value):
     track, _ = td.with_parameters(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, ballast_stiffness=value)
     assert type(track.ballast_stiffness) is float and track.ballast_stiffness == 50e6

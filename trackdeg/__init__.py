@@ -7,24 +7,43 @@ moving unsprung wheel mass, after Sadri & Steenbergen (2018), J. Sound Vib.
 """
 
 from .accuracy import check_outputs, output_errors, waveform_outputs
-from .energy import (EnergyBalance, ballast_dissipation, energy_balance, energy_per_unit_damping,
-                     load_work, pad_dissipation)
+from .design_space import sweep
+from .energy import (
+    EnergyBalance,
+    ballast_dissipation,
+    energy_balance,
+    energy_per_unit_damping,
+    load_work,
+    pad_dissipation,
+)
 from .moving import DEFAULT_NUMERICS, ConvergenceWarning, Numerics, Solution, check_speed, solve
-from .parameters import (NOMINAL_TRACK, NOMINAL_WHEEL, PARAMETERS, RAIL_PROFILES, TABLE1, UNITS, ParameterInfo,
-                         Track, Wheel, allow_implausible, check_parameter, hertz_stiffness, parameter_info,
-                         parameters_dict, rail_profile, track_and_wheel, with_parameters)
+from .parameters import (
+    NOMINAL_TRACK,
+    NOMINAL_WHEEL,
+    PARAMETERS,
+    RAIL_PROFILES,
+    TABLE1,
+    UNITS,
+    ParameterInfo,
+    Track,
+    Wheel,
+    allow_implausible,
+    check_parameter,
+    hertz_stiffness,
+    parameter_info,
+    parameters_dict,
+    rail_profile,
+    track_and_wheel,
+    with_parameters,
+)
+from .parametric import LEVELS, design_variants, evaluate, one_at_a_time, parameter_grid, speed_sweep
 from .rail import beam_operator, critical_speed, greens_function
-from .receptance import (first_resonance, pinned_pinned_closed_form, pinned_pinned_frequency,
-                         receptance)
+from .receptance import first_resonance, pinned_pinned_closed_form, pinned_pinned_frequency, receptance
+from .sensitivity import design_factors, design_sobol, sobol, sobol_indices
 from .stiffness import dynamic_stiffness, dynamic_stiffness_variation, static_deflection, static_stiffness
 from .supports import sleeper_transfer, support_stiffness
-from .parametric import LEVELS, design_variants, evaluate, one_at_a_time, parameter_grid, speed_sweep
-from .design_space import sweep
-from .sensitivity import design_factors, design_sobol, sobol, sobol_indices
 
-try:
-    from importlib.metadata import version as _version
+from .io import _installed_version, version_info
 
-    __version__ = _version("trackdeg")
-except Exception:  # not installed
-    __version__ = "unknown"
+__version__ = _installed_version()
+"""The installed version (setuptools-scm); :func:`version_info` gives the running code's, with commit and dirty state."""

@@ -421,7 +421,7 @@ def save_results(results, path: str | os.PathLike, parameters: Mapping | None = 
         encoded[name] = out
     root = encoded["/"]
     info = version_info()
-    now = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+    now = _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
     state = {True: " (dirty work tree)", False: "", None: " (work tree state unknown)"}[info.dirty]
     history = f"{now} written by trackdeg {info.version} at commit {info.commit}{state}"
     attrs = {"Conventions": CONVENTIONS, "title": title or root.attrs.get("title", "trackdeg results"),
