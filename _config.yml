@@ -31,6 +31,9 @@ launch_buttons:
 sphinx:
   extra_extensions:
     - sphinx-mathjax-offline
+    - sphinx.ext.autodoc
+    - sphinx.ext.autosummary
+    - sphinx.ext.napoleon
   config:
     extensions:
       - sphinx_togglebutton
@@ -43,6 +46,12 @@ sphinx:
       - sphinx_book_theme
       - sphinx_multitoc_numbering
       - sphinx-mathjax-offline
+      - sphinx.ext.autodoc
+      - sphinx.ext.autosummary
+      - sphinx.ext.napoleon
+    autosummary_generate: false
+    autodoc_member_order: bysource
+    napoleon_use_rtype: false
     nb_merge_streams: true
     nb_render_markdown_format: myst
     html_show_copyright: false

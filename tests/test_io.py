@@ -56,7 +56,7 @@ def test_cf_global_attributes_and_history(tmp_path):
     attrs = tio.load_results(path).attrs
     assert attrs["Conventions"].startswith("CF-1.")
     assert attrs["title"] == "a test"
-    assert "10.1016/j.jsv.2018.01.028" in attrs["references"]
+    assert "10.1016/j.jsv.2018.01.029" in attrs["references"]
     assert attrs["source"].startswith("trackdeg ")
     lines = attrs["history"].splitlines()
     assert lines[0] == "2020-01-01 made by hand" and "written by trackdeg" in lines[1]

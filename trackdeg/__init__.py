@@ -16,6 +16,7 @@ from .energy import (
     load_work,
     pad_dissipation,
 )
+from .io import _installed_version, version_info
 from .moving import DEFAULT_NUMERICS, ConvergenceWarning, Numerics, Solution, check_speed, solve
 from .parameters import (
     NOMINAL_TRACK,
@@ -43,7 +44,6 @@ from .sensitivity import design_factors, design_sobol, sobol, sobol_indices
 from .stiffness import dynamic_stiffness, dynamic_stiffness_variation, static_deflection, static_stiffness
 from .supports import sleeper_transfer, support_stiffness
 
-from .io import _installed_version, version_info
-
 __version__ = _installed_version()
-"""The installed version (setuptools-scm); :func:`version_info` gives the running code's, with commit and dirty state."""
+"""The installed version (setuptools-scm); :func:`version_info` gives the running code's,
+with commit and dirty state."""

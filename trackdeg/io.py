@@ -47,7 +47,7 @@ REQUIRED_ATTRS = ("units", "long_name")
 CONVENTIONS = "CF-1.11"
 REFERENCES = ("Sadri, M. and Steenbergen, M. (2018): Effects of railway track design on the expected "
               "degradation: parametric study on energy dissipation. Journal of Sound and Vibration 419, "
-              "281-301, doi:10.1016/j.jsv.2018.01.028")
+              "281-301, doi:10.1016/j.jsv.2018.01.029")
 SOURCE = "trackdeg {version}: frequency-domain model of a moving wheel on a rail on discrete periodic supports"
 
 

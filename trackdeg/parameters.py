@@ -228,9 +228,9 @@ class Track:
 
     References
     ----------
-    .. [1] Sadri, M., Steenbergen, M. (2018). Effects of railway track design on the
-       expected degradation: parametric study on energy dissipation. Journal of Sound
-       and Vibration 419, 281-301. https://doi.org/10.1016/j.jsv.2018.01.028
+    Sadri, M., Steenbergen, M. (2018). Effects of railway track design on the
+    expected degradation: parametric study on energy dissipation. Journal of Sound
+    and Vibration 419, 281-301. https://doi.org/10.1016/j.jsv.2018.01.029
     """
 
     bending_stiffness: float = field(default=4.25e6, metadata=_info(
@@ -317,7 +317,7 @@ def hertz_stiffness(wheel_load: float) -> float:
 
     References
     ----------
-    .. [1] Sadri & Steenbergen (2018), Section 3. https://doi.org/10.1016/j.jsv.2018.01.028
+    Sadri & Steenbergen (2018), Section 3. https://doi.org/10.1016/j.jsv.2018.01.029
     """
     return (3e22 * check_parameter("wheel_load", wheel_load)) ** (1.0 / 3.0)
 
@@ -338,8 +338,8 @@ class Wheel:
 
     References
     ----------
-    .. [1] Sadri & Steenbergen (2018), Section 3 and Table 1.
-       https://doi.org/10.1016/j.jsv.2018.01.028
+    Sadri & Steenbergen (2018), Section 3 and Table 1.
+    https://doi.org/10.1016/j.jsv.2018.01.029
     """
 
     wheel_mass: float = field(default=900.0, metadata=_info(

@@ -120,8 +120,8 @@ def static_deflection(track: Track, load: float = 1.0, position: float = 0.0, *,
 
     References
     ----------
-    .. [1] Sadri & Steenbergen (2018), Section 2.2.2, eqs (44)-(52).
-       https://doi.org/10.1016/j.jsv.2018.01.028
+    Sadri & Steenbergen (2018), Section 2.2.2, eqs (44)-(52).
+    https://doi.org/10.1016/j.jsv.2018.01.029
     """
     load = _finite("load", load, "N")
     position = _finite("position", position, "m")
@@ -178,8 +178,8 @@ def static_stiffness(track: Track, position: float = 0.0, *, beam: str = "timosh
 
     References
     ----------
-    .. [1] Sadri & Steenbergen (2018), Section 2.2.2, eqs (44)-(52) and (56).
-       https://doi.org/10.1016/j.jsv.2018.01.028
+    Sadri & Steenbergen (2018), Section 2.2.2, eqs (44)-(52) and (56).
+    https://doi.org/10.1016/j.jsv.2018.01.029
     """
     w = static_deflection(track, 1.0, position, beam=beam, sleepers=sleepers)
     if not (math.isfinite(w) and w > 0):
