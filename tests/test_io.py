@@ -149,3 +149,14 @@ def test_group_without_units_is_refused_by_name(tmp_path):
 def test_parameter_metadata_gives_the_netcdf_attributes():
     for name, info in td.PARAMETERS.items():
         assert info.attrs == {"units": td.UNITS[name], "long_name": info.long_name}
+
+
+def test_swept_parameters_are_not_recorded_as_fixed(tmp_path):
+    grid = _sweep().assign_attrs(varied="ballast_stiffness")
+    sample = _sweep().assign_attrs(swept="pad_stiffness wheel_mass speed")
+    path = tio.save_results({"grid": grid, "sample": sample}, tmp_path / "g.nc", track=td.NOMINAL_TRACK,
+                            wheel=td.NOMINAL_WHEEL)
+    tree = tio.load_tree(path)
+    assert "ballast_stiffness" not in tree["grid"].attrs and "pad_stiffness" in tree["grid"].attrs
+    assert "pad_stiffness" not in tree["sample"].attrs and "wheel_mass" not in tree["sample"].attrs
+    assert tree["sample"].attrs["ballast_stiffness"] == td.NOMINAL_TRACK.ballast_stiffness

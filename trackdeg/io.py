@@ -387,7 +387,8 @@ def save_results(results, path: str | os.PathLike, parameters: Mapping | None = 
         as ``param_<name>``.
     track, wheel, numerics, beam : optional
         What the results were solved with (:func:`run_attributes`); added to
-        every group that does not record its own value of an attribute.
+        every group that does not record its own value of an attribute, except
+        the parameters a group names in its ``swept`` or ``varied`` attribute.
     title : str, optional
         CF ``title``; default the root dataset's ``title`` attribute.
 
@@ -417,7 +418,9 @@ def save_results(results, path: str | os.PathLike, parameters: Mapping | None = 
     encoded = {}
     for name, ds in groups.items():
         out = _encode_complex(ds)
-        out.attrs = {k: _attr_value(v) for k, v in {**solved, **out.attrs}.items()}
+        varied = set(str(ds.attrs.get("swept", "")).split()) | set(str(ds.attrs.get("varied", "")).split())
+        fill = {k: v for k, v in solved.items() if k not in varied}
+        out.attrs = {k: _attr_value(v) for k, v in {**fill, **out.attrs}.items()}
         encoded[name] = out
     root = encoded["/"]
     info = version_info()
