@@ -128,7 +128,7 @@ def _slip_hint(info: ParameterInfo, x: float) -> str:
     return ""
 
 
-def check_parameter(name: str, value, info: ParameterInfo | None = None) -> float:
+def check_parameter(name: str, value: object, info: ParameterInfo | None = None) -> float:
     """Return ``value`` as a float in the unit of parameter ``name``, or raise ValueError.
 
     Accepted: real numbers (int, float, NumPy scalars) and strings holding one
@@ -403,7 +403,20 @@ EN 13674-1 section values (I = 2337.9 cm^4 and 3038.3 cm^4)."""
 
 
 def rail_profile(name: str, track: Track = NOMINAL_TRACK) -> Track:
-    """Return ``track`` with the rail of profile ``name`` (a key of RAIL_PROFILES)."""
+    """Return ``track`` with the rail of profile ``name``.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`RAIL_PROFILES` (``"60E1 (paper)"``).
+    track : Track
+        The track whose rail is replaced (EI [N m2] and rho*A [kg m-1]).
+
+    Returns
+    -------
+    Track
+        Named ``name``.
+    """
     if name not in RAIL_PROFILES:
         raise ValueError(f"unknown rail profile {name!r}; valid: {sorted(RAIL_PROFILES)}")
     return dataclasses.replace(track, name=name, **RAIL_PROFILES[name])
@@ -412,10 +425,27 @@ def rail_profile(name: str, track: Track = NOMINAL_TRACK) -> Track:
 def with_parameters(track: Track, wheel: Wheel, **values) -> tuple[Track, Wheel]:
     """Return copies of ``track`` and ``wheel`` with named parameters replaced.
 
-    Unknown names raise ValueError listing the valid ones; values are checked
-    as by :func:`check_parameter`. A derived parameter (the shear modulus from
-    E and nu, the contact stiffness from the wheel load) is derived again when
-    what it depends on is replaced and it is not given itself.
+    Parameters
+    ----------
+    track : Track
+        The track to start from.
+    wheel : Wheel
+        The wheel to start from.
+    **values
+        Parameter name (a key of :data:`PARAMETERS`) -> value in its SI unit
+        (:data:`UNITS`); checked as by :func:`check_parameter`.
+
+    Returns
+    -------
+    tuple of Track and Wheel
+        The new track and wheel. A derived parameter (the shear modulus from
+        E and nu, the contact stiffness from the wheel load) is derived again
+        when what it depends on is replaced and it is not given itself.
+
+    Raises
+    ------
+    ValueError
+        For an unknown name (the message lists the valid ones) or a bad value.
     """
     unknown = set(values) - set(PARAMETERS)
     if unknown:
