@@ -21,6 +21,8 @@ from .supports import sleeper_transfer, support_stiffness
 from .parametric import LEVELS, design_variants, evaluate, one_at_a_time, parameter_grid, speed_sweep
 from .design_space import sweep
 from .sensitivity import design_factors, design_sobol, sobol, sobol_indices
+from .transient import (BallastTransition, HarmonicIrregularity, RandomIrregularity, TransientNumerics,
+                        solve_transient)
 
 try:
     from importlib.metadata import version as _version

@@ -1,0 +1,402 @@
+"""Time integration of the wheel running over the finite track.
+
+Newmark average acceleration (gamma = 1/2, beta = 1/4: unconditionally stable,
+no numerical damping, and an exact discrete energy balance). The track's
+effective matrix K + (2/dt) C + (4/dt^2) M does not change in time and is
+factorised once (sparse LU). The wheel is not part of it: at each step the
+track displacement is u = u_R + F g, with K_eff u_R = R (the history terms) and
+K_eff g = N(x) (the consistent load vector at the contact point x = x0 + v t),
+so the rail deflection under the wheel is w_c = N.u_R + F N.g and the wheel's
+own Newmark update gives w_w = w_pred + (dt^2/4)(Q - F)/m_w. The contact law
+F = f(w_w - w_c - r(x)) is then one scalar equation: linear in F for the
+linearised spring, solved by Newton for the Hertz law (unique root, F >= 0).
+
+Signs: displacement and force positive downward; the wheel presses the rail
+with F > 0. Energies per sleeper are time integrals of the midpoint velocities
+(v_n + v_n+1)/2, for which the discrete energy balance is exact:
+work of the load = pad + ballast + end-zone dissipation + change of stored energy.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+
+from ..moving import ConvergenceWarning, check_speed
+from ..parameters import NOMINAL_WHEEL, Track, Wheel
+from ..rail import check_beam
+from .model import Mesh, build_mesh
+
+CONTACTS = ("linear", "hertz")
+_pbtrs = sla.get_lapack_funcs("pbtrs", dtype=float)
+
+
+def hertz_coefficient(wheel: Wheel) -> float:
+    """C_H of F = C_H delta^(3/2), N/m^(3/2), with dF/d(delta) = k_H at F = Q.
+
+    k_H = 1.5 C_H^(2/3) Q^(1/3), so C_H = (k_H / (1.5 Q^(1/3)))^(3/2).
+    """
+    return (wheel.contact_stiffness / (1.5 * wheel.wheel_load ** (1 / 3))) ** 1.5
+
+
+@dataclass(frozen=True)
+class TransientNumerics:
+    """Discretisation of the time-domain model, each shown converged in the book.
+
+    Parameters
+    ----------
+    elements_per_bay : int
+        Rail elements between two sleepers.
+    time_step : float
+        Largest time step, s; the step used divides the sleeper period l_s/v
+        into a whole number of steps.
+    run_in : float
+        Time the wheel runs before the measured window, s (the start-up
+        transient decays); at least ``min_run_in_bays`` sleeper bays.
+    min_run_in_bays : int
+    periods : int
+        Sleeper periods in the measured window of a uniform track.
+    margin : int
+        Undamped bays between the wheel's path and each end zone.
+    end_zone : int
+        Bays of each damped end zone.
+    absorber_damping : float
+        Peak mass-proportional damping of the end zones, 1/s.
+    tolerance : float
+        A ConvergenceWarning is raised when the two halves of the window
+        differ by more (the run-in is too short) or the end zones absorb more
+        than this share of the dissipation (margin too short).
+    """
+
+    elements_per_bay: int = 12
+    time_step: float = 2e-5
+    run_in: float = 0.12
+    min_run_in_bays: int = 6
+    periods: int = 4
+    margin: int = 14
+    end_zone: int = 10
+    absorber_damping: float = 500.0
+    tolerance: float = 2e-3
+
+    def __post_init__(self):
+        for name in ("elements_per_bay", "min_run_in_bays", "periods", "margin"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, np.integer)) or v < 1:
+                raise ValueError(f"{name} = {v!r} must be an integer >= 1")
+        if not isinstance(self.end_zone, (int, np.integer)) or self.end_zone < 0:
+            raise ValueError(f"end_zone = {self.end_zone!r} must be an integer >= 0")
+        for name, unit in (("time_step", "s"), ("tolerance", "1")):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"{name} = {v!r} {unit} is out of range: it must be > 0")
+        for name, unit in (("run_in", "s"), ("absorber_damping", "1/s")):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0):
+                raise ValueError(f"{name} = {v!r} {unit} is out of range: it must be >= 0")
+
+
+DEFAULT_TRANSIENT = TransientNumerics()
+"""The reference discretisation (E_b/c_b within 0.5 % of the frequency domain)."""
+CI_TRANSIENT = TransientNumerics(elements_per_bay=6, time_step=8e-5, run_in=0.1, periods=2, margin=12)
+"""A coarse discretisation, still agreeing within 1 % (shown in the book), for CI."""
+
+
+@dataclass(frozen=True)
+class TransientSolution:
+    """Histories and energies of one wheel passage computed in the time domain.
+
+    Attributes
+    ----------
+    time, position : ndarray
+        t (s) and wheel position x = x0 + v t (m) at every step, t = 0 at x0.
+    contact_force, rail_deflection, wheel_displacement : ndarray
+        F_c (N), rail deflection under the wheel (m), wheel displacement (m).
+    irregularity : ndarray
+        r(x) under the wheel, m (tapered in over the run-in).
+    sleeper_x : ndarray
+        Sleeper positions, m.
+    sleeper_energy_per_unit_damping : ndarray
+        int v_s^2 dt over the whole run for each sleeper, m^2/s (E_b / c_b per sleeper).
+    sleeper_pad_dissipation : ndarray
+        c_p int (v_rail - v_s)^2 dt for each sleeper over the whole run, J.
+    window : slice
+        Steps of the measured window (after the run-in).
+    window_ballast, window_pad : float
+        Energy per unit ballast damping (m^2/s) and pad dissipation (J) of all
+        sleepers in the window, per sleeper period.
+    work, dissipated_pad, dissipated_ballast, dissipated_absorber, stored_change : float
+        Energy balance over the whole run, J.
+    cpu_time : float
+        Process time of the solution, s.
+    """
+
+    track: Track
+    wheel: Wheel
+    speed: float
+    beam: str
+    contact: str
+    numerics: TransientNumerics
+    time: np.ndarray
+    position: np.ndarray
+    contact_force: np.ndarray
+    rail_deflection: np.ndarray
+    wheel_displacement: np.ndarray
+    irregularity: np.ndarray
+    sleeper_x: np.ndarray
+    ballast_stiffness: np.ndarray
+    sleeper_energy_per_unit_damping: np.ndarray
+    sleeper_pad_dissipation: np.ndarray
+    window: slice
+    window_ballast: float
+    window_pad: float
+    window_halves: tuple
+    work: float
+    dissipated_pad: float
+    dissipated_ballast: float
+    dissipated_absorber: float
+    stored_change: float
+    cpu_time: float
+
+    @property
+    def period(self) -> float:
+        """Sleeper-passing period l_s / v, s."""
+        return self.track.sleeper_spacing / self.speed
+
+    @property
+    def energy_per_unit_damping(self) -> float:
+        """E_b/c_b per passage of one support, m^2/s (steady state of a uniform track).
+
+        All sleepers over one sleeper period in the measured window, which by
+        periodicity equals one sleeper over the whole passage.
+        """
+        return self.window_ballast
+
+    @property
+    def loss_of_contact(self) -> float:
+        """Fraction of the measured window without contact (F_c = 0), 0-1."""
+        f = self.contact_force[self.window]
+        return float(np.mean(f <= 0.0)) if f.size else 0.0
+
+    @property
+    def energy_residual(self) -> float:
+        """(work - dissipation - stored-energy change) / work over the whole run."""
+        diss = self.dissipated_pad + self.dissipated_ballast + self.dissipated_absorber
+        return (self.work - diss - self.stored_change) / self.work if self.work else 0.0
+
+
+def _check_contact(contact: str) -> str:
+    c = str(contact).lower()
+    if c not in CONTACTS:
+        raise ValueError(f"contact = {contact!r} is not a contact law; valid: {list(CONTACTS)}")
+    return c
+
+
+def solve_transient(track: Track, wheel: Wheel = NOMINAL_WHEEL, speed: float = 30.0, *,
+                    beam: str = "timoshenko", contact: str = "linear", irregularity=None,
+                    ballast_stiffness=None, start: float | None = None, stop: float | None = None,
+                    numerics: TransientNumerics = DEFAULT_TRANSIENT, warn: bool = True
+                    ) -> TransientSolution:
+    """Run the wheel over the finite track in the time domain.
+
+    Parameters
+    ----------
+    track, wheel
+        As for :func:`trackdeg.solve`.
+    speed : float
+        v, m/s, 0 < v < critical speed.
+    beam : {"timoshenko", "euler"}
+    contact : {"linear", "hertz"}
+        Linearised spring k_H (tension allowed, as in the frequency domain), or
+        F = C_H delta^(3/2) for delta > 0 and 0 otherwise (loss of contact),
+        C_H from :func:`hertz_coefficient`.
+    irregularity : callable or None
+        r(x), m (e.g. :class:`HarmonicIrregularity`); tapered in (raised cosine)
+        over the run-in so that the wheel starts in static equilibrium.
+    ballast_stiffness : callable or None
+        k_b(x), N/m (e.g. :class:`BallastTransition`); None: uniform track.
+    start, stop : float or None
+        Wheel path, m (sleepers at x = i l_s). Default: a uniform-track run whose
+        measured window is ``numerics.periods`` bays from x = 0 (above a sleeper).
+    numerics : TransientNumerics
+    warn : bool
+        Emit ConvergenceWarning when the run-in or the margin is too short.
+    """
+    cpu0 = _time.process_time()
+    beam, contact = check_beam(beam), _check_contact(contact)
+    v = check_speed(track, speed, beam)
+    if v <= 0:
+        raise ValueError(f"speed = {speed!r} m/s is out of range: the time-domain model needs speed > 0 m/s")
+    ls, nm = track.sleeper_spacing, numerics
+    steps_per_bay = max(1, math.ceil(ls / v / nm.time_step))
+    dt = ls / v / steps_per_bay
+    run_in_bays = max(nm.min_run_in_bays, math.ceil(nm.run_in * v / ls))
+    x0 = -run_in_bays * ls if start is None else float(start)
+    x1 = nm.periods * ls if stop is None else float(stop)
+    if not x1 - x0 > run_in_bays * ls:
+        raise ValueError(f"stop - start = {x1 - x0:g} m must exceed the run-in of {run_in_bays * ls:g} m")
+    n_steps = int(round((x1 - x0) / (v * dt)))
+    first = math.floor(x0 / ls) - nm.margin - nm.end_zone
+    last = math.ceil(x1 / ls) + nm.margin + nm.end_zone
+    mesh = build_mesh(track, beam, first, last - first + 1, nm.elements_per_bay, nm.end_zone,
+                      nm.absorber_damping, ballast_stiffness)
+    window = slice(run_in_bays * steps_per_bay, n_steps + 1)
+
+    t = dt * np.arange(n_steps + 1)
+    x = x0 + v * t
+    r = np.zeros_like(x)
+    if irregularity is not None:
+        taper = 0.5 - 0.5 * np.cos(np.pi * np.clip((x - x0) / (run_in_bays * ls / 2), 0, 1))
+        r = taper * np.asarray(irregularity(x), dtype=float)
+        if not np.all(np.isfinite(r)):
+            raise ValueError("irregularity(x) must be finite (m) along the wheel's path")
+    out = _integrate(mesh, wheel, contact, x, r, dt, window, steps_per_bay)
+    sol = TransientSolution(track, wheel, v, beam, contact, nm, t, x, *out[:3], r, mesh.sleeper_x,
+                            mesh.ballast_stiffness, *out[3:], cpu_time=_time.process_time() - cpu0)
+    if warn:
+        check_transient(sol, uniform=ballast_stiffness is None and start is None and stop is None)
+    return sol
+
+
+def _track_order(mesh: Mesh) -> np.ndarray:
+    """DOF permutation along the track (w, theta of each node, then its sleeper): band width 4."""
+    n_rail = mesh.n_rail_dofs
+    key = np.concatenate([np.arange(n_rail) // 2 + 0.1 * (np.arange(n_rail) % 2),
+                          mesh.sleeper_node + 0.5])
+    return np.argsort(key, kind="stable")
+
+
+def _cholesky_banded(matrix):
+    """Cholesky factor (LAPACK upper band storage) of a banded SPD sparse matrix."""
+    pm = matrix.tocoo()
+    width = int(np.max(np.abs(pm.row - pm.col)))
+    band = np.zeros((width + 1, pm.shape[0]))
+    upper = pm.row <= pm.col
+    band[width + pm.row[upper] - pm.col[upper], pm.col[upper]] = pm.data[upper]
+    return sla.cholesky_banded(band)
+
+
+def _back_substitute(factor, rhs):
+    x, info = _pbtrs(factor, rhs)
+    if info:
+        raise np.linalg.LinAlgError(f"banded back-substitution failed (info {info})")
+    return x
+
+
+def _integrate(mesh: Mesh, wheel: Wheel, contact: str, x, r, dt, window, steps_per_bay):
+    order = _track_order(mesh)
+    pos = np.empty_like(order)
+    pos[order] = np.arange(order.size)
+
+    def permuted(a):
+        return a.tocsr()[order][:, order].tocsr()
+
+    k, m, c, absorber = (permuted(a) for a in (mesh.stiffness, mesh.mass, mesh.damping, mesh.absorber))
+    factor = _cholesky_banded(k + (2 / dt) * c + (4 / dt**2) * m)
+    history = sp.hstack([m, c]).tocsr()
+    q, mw, kh = wheel.wheel_load, wheel.wheel_mass, wheel.contact_stiffness
+    ch = hertz_coefficient(wheel)
+    ndof = k.shape[0]
+    s_dofs, r_dofs = pos[mesh.sleeper_dofs], pos[mesh.rail_dofs_at_sleepers]
+    cb, cp = mesh.track.ballast_damping, mesh.track.pad_damping
+    first_dof, nvecs, local = mesh.load_vectors(x)
+    # K_eff^-1 columns of every rail DOF on the wheel's path, computed at once
+    path = np.arange(first_dof.min(), first_dof.max() + 4)
+    unit = np.zeros((ndof, path.size), order="F")
+    unit[pos[path], np.arange(path.size)] = 1.0
+    columns = np.ascontiguousarray(_back_substitute(factor, unit).T)
+    cols = first_dof[:, None] - path[0] + np.arange(4)
+    dofs = pos[first_dof[:, None] + np.arange(4)]
+
+    # static equilibrium at the start
+    d0, nvec = dofs[0], nvecs[0]
+    f0 = np.zeros(ndof)
+    f0[d0] = q * nvec
+    u = _back_substitute(_cholesky_banded(k), f0)
+    vel, acc = np.zeros(ndof), np.zeros(ndof)
+    delta0 = q / kh if contact == "linear" else (q / ch) ** (2 / 3)
+    ww = nvec @ u[d0] + local[0] * q + delta0 + r[0]
+    vw = aw = 0.0
+    force = q
+    stored0 = 0.5 * u @ (k @ u)
+
+    n = x.size
+    hist = np.empty((3, n))
+    hist[:, 0] = force, nvec @ u[d0] + local[0] * q, ww
+    e_ballast = np.zeros(s_dofs.size)
+    e_pad = np.zeros(s_dofs.size)
+    e_win_b, e_win_p = np.zeros(n), np.zeros(n)
+    work = absorbed = 0.0
+    c1, c2, c3 = 4 / dt**2, 4 / dt, 2 / dt
+    hw = dt**2 / (4 * mw)
+    for i in range(1, n):
+        d1, nvec_new = dofs[i], nvecs[i]
+        u_r = _back_substitute(factor, history @ np.concatenate([c1 * u + c2 * vel + acc, c3 * u + vel]))
+        g = nvec_new @ columns[cols[i]]
+        w_pred = ww + dt * vw + dt**2 / 4 * aw
+        a_coef = w_pred + hw * q - nvec_new @ u_r[d1] - r[i]
+        b_coef = hw + nvec_new @ g[d1] + local[i]
+        force_new = _contact_force(contact, a_coef, b_coef, kh, ch)
+        u_new = u_r + force_new * g
+        acc_new = c1 * (u_new - u) - c2 * vel - acc
+        vel_new = vel + dt / 2 * (acc + acc_new)
+        aw_new = (q - force_new) / mw
+        ww, vw, aw = w_pred + dt**2 / 4 * aw_new, vw + dt / 2 * (aw + aw_new), aw_new
+        # energies with midpoint velocities (exact discrete balance)
+        v_mid = 0.5 * (vel + vel_new)
+        vs = v_mid[s_dofs]
+        db = dt * vs * vs
+        e_ballast += db
+        dp = (dt * cp) * (v_mid[r_dofs] - vs) ** 2
+        e_pad += dp
+        e_win_b[i], e_win_p[i] = db.sum(), dp.sum()
+        absorbed += dt * v_mid @ (absorber @ v_mid)
+        du = u_new - u
+        work += 0.5 * (force * (nvec @ du[d0]) + force_new * (nvec_new @ du[d1]))
+        u, vel, acc, force, d0, nvec = u_new, vel_new, acc_new, force_new, d1, nvec_new
+        hist[:, i] = force, nvec @ u[d1] + local[i] * force, ww
+
+    stored = 0.5 * u @ (k @ u) + 0.5 * vel @ (m @ vel) - stored0
+    w0 = window.start + 1
+    periods = (n - w0) / steps_per_bay
+    half = w0 + (n - w0) // 2
+    halves = (2 * e_win_b[w0:half].sum() / periods, 2 * e_win_b[half:].sum() / periods)
+    return (hist[0], hist[1], hist[2], e_ballast, e_pad, window,
+            float(e_win_b[w0:].sum() / periods), float(e_win_p[w0:].sum() / periods), halves,
+            float(work), float(e_pad.sum()), float(cb * e_ballast.sum()), float(absorbed), float(stored))
+
+
+def _contact_force(contact, a, b, kh, ch):
+    """Solve F = f(a - b F) for F (linear: f = k_H delta; Hertz: C_H max(delta, 0)^1.5)."""
+    if contact == "linear":
+        return kh * a / (1 + kh * b)
+    if a <= 0:
+        return 0.0
+    # g(d) = d + b C_H d^1.5 - a = 0, increasing and convex in d >= 0: Newton from above converges
+    d = min(a, (a / (b * ch)) ** (2 / 3))
+    for _ in range(50):
+        sq = math.sqrt(d)
+        g = d + b * ch * d * sq - a
+        step = g / (1 + 1.5 * b * ch * sq)
+        d -= step
+        if abs(step) <= 1e-14 * a:
+            break
+    return ch * max(d, 0.0) ** 1.5
+
+
+def check_transient(sol: TransientSolution, uniform: bool = True) -> None:
+    """Warn (ConvergenceWarning) when the run-in or the track margin is too short."""
+    tol = sol.numerics.tolerance
+    diss = sol.dissipated_pad + sol.dissipated_ballast + sol.dissipated_absorber
+    if diss > 0 and sol.dissipated_absorber / diss > tol:
+        warnings.warn(f"the end zones absorb {sol.dissipated_absorber / diss:.1e} of the dissipation "
+                      f"(tolerance {tol:g}): raise TransientNumerics.margin", ConvergenceWarning, stacklevel=3)
+    a, b = sol.window_halves
+    if uniform and sol.contact == "linear" and abs(a - b) > tol * abs(a + b) / 2:
+        warnings.warn(f"the two halves of the measured window differ by {abs(a - b) / abs(a + b) * 2:.1e} "
+                      f"(tolerance {tol:g}): raise TransientNumerics.run_in", ConvergenceWarning, stacklevel=3)
