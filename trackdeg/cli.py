@@ -37,6 +37,7 @@ def _parser():
         if name == "energy":
             s.add_argument("--speed-kmh", type=float, nargs="+", required=True, help="train speeds, km/h")
     _add_sweep_parser(sub)
+    _add_transient_parser(sub)
     return p
 
 
@@ -137,11 +138,70 @@ def _run_sweep(args) -> dict:
             "parameters": {k: v for k, v in parameters_dict(track, wheel).items() if k not in swept}}
 
 
+def _irregularity(text: str):
+    """WAVELENGTH_M:AMPLITUDE_M of a harmonic rail irregularity."""
+    parts = text.split(":")
+    try:
+        wavelength, amplitude = (float(x) for x in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"--irregularity expects WAVELENGTH_M:AMPLITUDE_M (two numbers in m), got {text!r}") from None
+    return wavelength, amplitude
+
+
+def _add_transient_parser(sub):
+    from .transient import CONTACTS
+
+    s = sub.add_parser(
+        "transient", help="time-domain model: one wheel passage (finite-element rail, Newmark)",
+        description="Run the wheel over a finite rail on discrete supports in the time domain and print "
+                    "E_b/c_b of the steady state, the contact-force range and the loss-of-contact fraction.")
+    s.add_argument("--speed-kmh", type=float, required=True, help="train speed, km/h")
+    s.add_argument("--beam", choices=BEAMS, default="timoshenko")
+    s.add_argument("--contact", choices=CONTACTS, default="linear",
+                   help="linearised Hertz spring, or the Hertz law with loss of contact")
+    s.add_argument("--irregularity", type=_irregularity, default=None, metavar="WAVELENGTH_M:AMPLITUDE_M",
+                   help="harmonic rail irregularity, wavelength and amplitude in m (e.g. 0.6:50e-6)")
+    s.add_argument("--set", type=_assignment, action="append", default=[], metavar="NAME=VALUE",
+                   help="set a track or wheel parameter, SI units (e.g. ballast_stiffness=100e6)")
+    s.add_argument("--json", action="store_true", help="print JSON (the only output format)")
+
+
+def _run_transient(args) -> dict:
+    import dataclasses
+    import math
+
+    from .transient import DEFAULT_TRANSIENT, HarmonicIrregularity, solve_transient
+
+    v_kmh = args.speed_kmh
+    if not (math.isfinite(v_kmh) and v_kmh > 0):
+        raise ValueError(f"--speed-kmh {v_kmh:g} is out of range: it must be > 0 km/h")
+    track, wheel = with_parameters(NOMINAL_TRACK, NOMINAL_WHEEL, **dict(args.set))
+    profile = None if args.irregularity is None else HarmonicIrregularity(*args.irregularity)
+    sol = solve_transient(track, wheel, v_kmh / 3.6, beam=args.beam, contact=args.contact,
+                          irregularity=profile)
+    values = {"energy_per_unit_damping": sol.energy_per_unit_damping,
+              "contact_force_min": float(sol.contact_force[sol.window].min()),
+              "contact_force_max": float(sol.contact_force[sol.window].max()),
+              "loss_of_contact": sol.loss_of_contact}
+    bad = [k for k, x in values.items() if not math.isfinite(x)]
+    if bad:
+        raise ValueError(f"the time integration gave non-finite {bad}; check the parameters")
+    return {"beam": args.beam, "contact": args.contact, "speed_kmh": v_kmh, **values,
+            "irregularity": None if profile is None else {"wavelength": profile.wavelength,
+                                                          "amplitude": profile.amplitude},
+            "energy_balance_residual": sol.energy_residual, "cpu_time": sol.cpu_time,
+            "parameters": parameters_dict(track, wheel),
+            "numerics": {**dataclasses.asdict(DEFAULT_TRANSIENT), "time_step_used": float(sol.time[1])}}
+
+
 def run(argv=None) -> dict:
     """Parse ``argv`` and return the result dict (raises ValueError on bad input)."""
     args = _parser().parse_args(argv)
     if args.command == "sweep":
         return _run_sweep(args)
+    if args.command == "transient":
+        return _run_transient(args)
     track, wheel = with_parameters(NOMINAL_TRACK, NOMINAL_WHEEL, **dict(args.set))
     out = {"beam": args.beam}
     if args.command == "energy":

@@ -1,0 +1,189 @@
+"""The time-domain model against the frequency-domain one, closed-form limits and invariants."""
+
+import dataclasses
+import warnings
+
+import numpy as np
+import pytest
+
+import trackdeg as td
+from trackdeg.transient import (CI_TRANSIENT, BallastTransition, HarmonicIrregularity, RandomIrregularity,
+                                TransientNumerics, build_mesh, clamped_flexibility, element_matrices,
+                                hertz_coefficient, solve_transient)
+
+TRACK, WHEEL = td.NOMINAL_TRACK, td.NOMINAL_WHEEL
+
+
+@pytest.fixture(scope="module")
+def nominal_140():
+    return solve_transient(TRACK, WHEEL, 140 / 3.6, numerics=CI_TRANSIENT)
+
+
+def test_timoshenko_element_is_the_exact_static_element():
+    # closed-form stiffness of the Timoshenko element (e.g. Przemieniecki), against quadrature
+    h = 0.05
+    k, _ = element_matrices(TRACK, "timoshenko", h)
+    ei, p = TRACK.bending_stiffness, 12 * TRACK.bending_stiffness / (TRACK.shear_stiffness * h**2)
+    ref = ei / (h**3 * (1 + p)) * np.array([[12, 6 * h, -12, 6 * h], [6 * h, (4 + p) * h**2, -6 * h, (2 - p) * h**2],
+                                             [-12, -6 * h, 12, -6 * h], [6 * h, (2 - p) * h**2, -6 * h, (4 + p) * h**2]])
+    np.testing.assert_allclose(k, ref, rtol=1e-12, atol=1e-9 * np.abs(ref).max())
+
+
+def test_clamped_flexibility_closed_forms():
+    h = 0.1
+    assert clamped_flexibility(TRACK, "euler", h, 0.5) == pytest.approx(h**3 / (192 * TRACK.bending_stiffness))
+    # Timoshenko at midspan: bending plus two half-lengths in shear in parallel, h / (4 kAG)
+    expected = h**3 / (192 * TRACK.bending_stiffness) + h / (4 * TRACK.shear_stiffness)
+    assert clamped_flexibility(TRACK, "timoshenko", h, 0.5) == pytest.approx(expected, rel=1e-9)
+    assert clamped_flexibility(TRACK, "timoshenko", h, 0.0) == 0.0
+
+
+@pytest.mark.parametrize("beam", ["timoshenko", "euler"])
+@pytest.mark.parametrize("position", [0.0, 0.3, 0.13])
+def test_finite_element_statics_match_the_influence_line(beam, position):
+    """The FE track's static deflection under the load equals eqs 46-52 (no mesh node at 0.13 m)."""
+    mesh = build_mesh(TRACK, beam, -40, 81, 6, 0, 0.0)
+    first, nvec, local = mesh.load_vectors(np.array([position]))
+    f = np.zeros(mesh.stiffness.shape[0])
+    f[first[0]:first[0] + 4] = nvec[0]
+    import scipy.sparse.linalg as spla
+    u = spla.spsolve(mesh.stiffness.tocsc(), f)
+    w = nvec[0] @ u[first[0]:first[0] + 4] + local[0]
+    assert w == pytest.approx(td.static_deflection(TRACK, 1.0, position, beam=beam), rel=1e-6)
+
+
+@pytest.mark.parametrize("kmh", [80, 140, 250])
+def test_energy_agrees_with_the_frequency_domain(kmh):
+    """E_b/c_b of the CI discretisation within 0.1 % of the frequency-domain solver (book: verification)."""
+    fd = td.energy_per_unit_damping(td.solve(TRACK, WHEEL, kmh / 3.6))
+    td_ = solve_transient(TRACK, WHEEL, kmh / 3.6, numerics=CI_TRANSIENT).energy_per_unit_damping
+    assert td_ == pytest.approx(fd, rel=1e-3)
+
+
+@pytest.mark.parametrize("beam,ballast", [("euler", 50e6), ("timoshenko", 30e6), ("euler", 200e6)])
+def test_other_tracks_agree_with_the_frequency_domain(beam, ballast):
+    track, wheel = td.with_parameters(TRACK, WHEEL, ballast_stiffness=ballast)
+    fd = td.solve(track, wheel, 100 / 3.6, beam=beam)
+    sol = solve_transient(track, wheel, 100 / 3.6, beam=beam, numerics=CI_TRANSIENT)
+    assert sol.energy_per_unit_damping == pytest.approx(td.energy_per_unit_damping(fd), rel=2e-3)
+    # contact force: the same history (against the FD with every truncation doubled, which better
+    # resolves the Timoshenko shear kink above the sleepers), rms difference within 4 % of its range
+    fine = td.solve(track, wheel, 100 / 3.6, beam=beam, numerics=td.DEFAULT_NUMERICS.doubled())
+    t = sol.time[sol.window]
+    f_fd = fine.contact_force_history(t - t[0])
+    rms = np.sqrt(np.mean((sol.contact_force[sol.window] - f_fd) ** 2))
+    assert rms < 0.04 * np.ptp(f_fd)
+
+
+def test_energy_balance_and_ends(nominal_140):
+    s = nominal_140
+    assert abs(s.energy_residual) < 1e-9
+    assert s.dissipated_absorber < 1e-4 * (s.dissipated_pad + s.dissipated_ballast)
+    # steady state: the window's pad + ballast dissipation per period equals the FD work per period
+    fd = td.energy_balance(td.solve(TRACK, WHEEL, 140 / 3.6))
+    assert s.window_ballast * TRACK.ballast_damping == pytest.approx(fd.ballast, rel=1e-3)
+    # the pad damper also takes the mesh's node-crossing noise: converging from above, slowly (book)
+    assert fd.pad < s.window_pad < 1.5 * fd.pad
+
+
+def test_a_longer_track_changes_nothing(nominal_140):
+    longer = dataclasses.replace(CI_TRANSIENT, margin=2 * CI_TRANSIENT.margin, end_zone=2 * CI_TRANSIENT.end_zone)
+    s = solve_transient(TRACK, WHEEL, 140 / 3.6, numerics=longer)
+    assert s.energy_per_unit_damping == pytest.approx(nominal_140.energy_per_unit_damping, rel=1e-5)
+
+
+def test_converges_in_element_size_and_time_step(nominal_140):
+    fine = dataclasses.replace(CI_TRANSIENT, elements_per_bay=2 * CI_TRANSIENT.elements_per_bay,
+                               time_step=CI_TRANSIENT.time_step / 2)
+    s = solve_transient(TRACK, WHEEL, 140 / 3.6, numerics=fine)
+    assert s.energy_per_unit_damping == pytest.approx(nominal_140.energy_per_unit_damping, rel=1e-3)
+    assert s.contact_force[s.window].max() == pytest.approx(nominal_140.contact_force[nominal_140.window].max(),
+                                                            abs=300)
+
+
+def test_euler_limit_of_the_timoshenko_elements():
+    """kAG -> inf and rho I -> 0 (E x 1e4 at fixed EI, G x 1e4): the Timoshenko model tends to Euler."""
+    stiff, _ = td.with_parameters(TRACK, WHEEL, youngs_modulus=TRACK.youngs_modulus * 1e4,
+                                  shear_modulus=TRACK.shear_modulus * 1e4)
+    t = solve_transient(stiff, WHEEL, 140 / 3.6, numerics=CI_TRANSIENT).energy_per_unit_damping
+    e = solve_transient(TRACK, WHEEL, 140 / 3.6, beam="euler", numerics=CI_TRANSIENT).energy_per_unit_damping
+    assert t == pytest.approx(e, rel=1e-3)
+
+
+def test_slow_wheel_follows_the_static_influence_line():
+    nm = TransientNumerics(elements_per_bay=6, time_step=2e-3, run_in=0.0, min_run_in_bays=1, periods=1)
+    s = solve_transient(TRACK, WHEEL, 1 / 3.6, numerics=nm)
+    i = slice(s.window.start, None, 20)
+    static = [td.static_deflection(TRACK, WHEEL.wheel_load, x) for x in s.position[i]]
+    np.testing.assert_allclose(s.rail_deflection[i], static, rtol=2e-3)
+    np.testing.assert_allclose(s.contact_force[s.window], WHEEL.wheel_load, rtol=2e-3)
+
+
+def test_hertz_coefficient_is_consistent_with_the_linearised_stiffness():
+    ch = hertz_coefficient(WHEEL)
+    q = WHEEL.wheel_load
+    d0 = (q / ch) ** (2 / 3)
+    slope = (ch * (d0 * 1.0001) ** 1.5 - ch * (d0 * 0.9999) ** 1.5) / (0.0002 * d0)
+    assert slope == pytest.approx(WHEEL.contact_stiffness, rel=1e-6)
+
+
+def test_hertz_equals_linear_at_small_amplitude(nominal_140):
+    s = solve_transient(TRACK, WHEEL, 140 / 3.6, contact="hertz", numerics=CI_TRANSIENT)
+    assert s.loss_of_contact == 0
+    assert s.energy_per_unit_damping == pytest.approx(nominal_140.energy_per_unit_damping, rel=3e-3)
+
+
+def test_large_irregularity_loses_contact_with_hertz_only():
+    bump = HarmonicIrregularity(wavelength=0.08, amplitude=0.2e-3)
+    hertz = solve_transient(TRACK, WHEEL, 100 / 3.6, contact="hertz", irregularity=bump, numerics=CI_TRANSIENT,
+                            warn=False)
+    linear = solve_transient(TRACK, WHEEL, 100 / 3.6, irregularity=bump, numerics=CI_TRANSIENT, warn=False)
+    assert 0 < hertz.loss_of_contact < 1
+    assert hertz.contact_force.min() == 0.0
+    assert linear.contact_force.min() < 0
+    assert abs(hertz.energy_residual) < 1e-9
+
+
+def test_random_irregularity_has_the_variance_of_its_psd():
+    r = RandomIrregularity(min_wavelength=0.5, max_wavelength=5.0, components=300, seed=3)
+    x = np.linspace(0, 2000, 200001)
+    assert np.std(r(x)) == pytest.approx(r.rms, rel=0.05)
+    from scipy.integrate import quad
+    band = quad(td.transient.fra_psd, 2 * np.pi / 5.0, 2 * np.pi / 0.5)[0]
+    assert r.rms**2 == pytest.approx(band, rel=0.02)
+    assert not np.allclose(r(x[:100]), RandomIrregularity(min_wavelength=0.5, max_wavelength=5.0, seed=4)(x[:100]))
+
+
+def test_transition_energy_profile_goes_from_soft_to_stiff_levels():
+    """Far from a sharp transition each sleeper dissipates what the uniform track of its side does."""
+    nm = dataclasses.replace(CI_TRANSIENT, margin=10)
+    step = BallastTransition(before=30e6, after=200e6, position=0.0)
+    s = solve_transient(TRACK, WHEEL, 100 / 3.6, ballast_stiffness=step, start=-9.0, stop=6.0, numerics=nm)
+    e = s.sleeper_energy_per_unit_damping
+    for kb, x in ((30e6, -3.0), (200e6, 3.6)):
+        track, wheel = td.with_parameters(TRACK, WHEEL, ballast_stiffness=kb)
+        ref = td.energy_per_unit_damping(td.solve(track, wheel, 100 / 3.6))
+        assert e[np.argmin(np.abs(s.sleeper_x - x))] == pytest.approx(ref, rel=0.03)
+    assert abs(s.energy_residual) < 1e-9
+
+
+def test_bad_input_names_the_parameter():
+    with pytest.raises(ValueError, match="contact"):
+        solve_transient(TRACK, WHEEL, 30.0, contact="rigid")
+    with pytest.raises(ValueError, match="speed"):
+        solve_transient(TRACK, WHEEL, 0.0)
+    with pytest.raises(ValueError, match="elements_per_bay"):
+        TransientNumerics(elements_per_bay=0)
+    with pytest.raises(ValueError, match="time_step"):
+        TransientNumerics(time_step=-1e-5)
+    with pytest.raises(ValueError, match="wavelength"):
+        HarmonicIrregularity(wavelength=0.0, amplitude=1e-4)
+    with pytest.raises(ValueError, match="after"):
+        BallastTransition(before=30e6, after=-1.0)
+
+
+def test_short_run_in_warns():
+    nm = dataclasses.replace(CI_TRANSIENT, run_in=0.0, min_run_in_bays=1)
+    stiff, wheel = td.with_parameters(TRACK, WHEEL, ballast_stiffness=200e6)
+    with pytest.warns(td.ConvergenceWarning, match="run_in"):
+        solve_transient(stiff, wheel, 160 / 3.6, numerics=nm)
