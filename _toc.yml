@@ -5,5 +5,7 @@ chapters:
   - file: book/energy
   - file: book/stiffness
   - file: book/parametric
+  - file: book/verification
+  - file: book/beyond_linear
   - file: book/sensitivity
   - file: book/notes

@@ -13,7 +13,11 @@ from .model import BallastTransition, Mesh, build_mesh, clamped_flexibility, ele
 from .solver import (CI_TRANSIENT, CONTACTS, DEFAULT_TRANSIENT, TransientNumerics, TransientSolution,
                      check_transient, hertz_coefficient, solve_transient)
 
-__all__ = ["HarmonicIrregularity", "RandomIrregularity", "fra_psd", "BallastTransition", "Mesh",
+from .studies import (RAILFE_CSV, compare_domains, contact_laws, convergence, design_ranking,
+                      irregularity_sweep, railfe_figures, railfe_limitations, transition_profiles)
+
+__all__ = ["RAILFE_CSV", "compare_domains", "contact_laws", "convergence", "design_ranking",
+           "irregularity_sweep", "railfe_figures", "railfe_limitations", "transition_profiles", "HarmonicIrregularity", "RandomIrregularity", "fra_psd", "BallastTransition", "Mesh",
            "build_mesh", "clamped_flexibility", "element_matrices", "shape_functions", "CI_TRANSIENT",
            "CONTACTS", "DEFAULT_TRANSIENT", "TransientNumerics", "TransientSolution", "check_transient",
            "hertz_coefficient", "solve_transient"]

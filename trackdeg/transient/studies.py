@@ -1,0 +1,235 @@
+"""Studies with the time-domain model, as xarray Datasets (units and long_name on every variable)."""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import time
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from ..energy import energy_balance, energy_per_unit_damping
+from ..moving import solve
+from ..parameters import Track, Wheel, with_parameters
+from .solver import CI_TRANSIENT, TransientNumerics, solve_transient
+
+RAILFE_CSV = Path(__file__).resolve().parents[2] / "tests" / "data" / "railfe.csv"
+"""railFE peer figures on the nominal track, with their provenance header (source checkout only)."""
+
+
+def _var(dims, values, units, long_name):
+    return xr.Variable(dims, np.asarray(values, dtype=float), {"units": units, "long_name": long_name})
+
+
+def _fd(track, wheel, speed, beam):
+    t0 = time.process_time()
+    sol = solve(track, wheel, speed, beam=beam)
+    e = energy_per_unit_damping(sol)
+    pad = energy_balance(sol).pad
+    f = sol.contact_force_history(np.linspace(0, sol.period, 512, endpoint=False))
+    return e, pad, f.min(), f.max(), time.process_time() - t0
+
+
+def compare_domains(track: Track, wheel: Wheel, speeds_kmh, *, beams=("timoshenko", "euler"),
+                    ballast_stiffness=(None,), numerics: TransientNumerics = CI_TRANSIENT) -> xr.Dataset:
+    """Frequency- against time-domain E_b/c_b, contact-force range and CPU time per case.
+
+    Dims: beam, ballast_stiffness (N/m; None keeps the track's), speed_kmh.
+    """
+    kbs = [track.ballast_stiffness if k is None else float(k) for k in ballast_stiffness]
+    shape = (len(beams), len(kbs), len(speeds_kmh))
+    out = {k: np.empty(shape) for k in ("e_fd", "e_td", "pad_fd", "pad_td", "fmin_fd", "fmax_fd",
+                                        "fmin_td", "fmax_td", "cpu_fd", "cpu_td", "halves")}
+    for i, beam in enumerate(beams):
+        for j, kb in enumerate(kbs):
+            tr, wh = with_parameters(track, wheel, ballast_stiffness=kb)
+            for k, kmh in enumerate(speeds_kmh):
+                idx = (i, j, k)
+                (out["e_fd"][idx], out["pad_fd"][idx], out["fmin_fd"][idx], out["fmax_fd"][idx],
+                 out["cpu_fd"][idx]) = _fd(tr, wh, kmh / 3.6, beam)
+                s = solve_transient(tr, wh, kmh / 3.6, beam=beam, numerics=numerics)
+                f = s.contact_force[s.window]
+                out["e_td"][idx], out["pad_td"][idx] = s.energy_per_unit_damping, s.window_pad
+                out["fmin_td"][idx], out["fmax_td"][idx], out["cpu_td"][idx] = f.min(), f.max(), s.cpu_time
+                a, b = s.window_halves
+                out["halves"][idx] = abs(a - b) / abs(a + b) * 2
+    dims = ("beam", "ballast_stiffness", "speed_kmh")
+    e = "energy per unit ballast damping per passage E_b/c_b"
+    ds = xr.Dataset(
+        {"energy_fd": _var(dims, out["e_fd"], "m2 s-1", f"{e}, frequency domain"),
+         "energy_td": _var(dims, out["e_td"], "m2 s-1", f"{e}, time domain"),
+         "relative_difference": _var(dims, out["e_td"] / out["e_fd"] - 1, "1", "time- over frequency-domain E_b/c_b minus 1"),
+         "pad_fd": _var(dims, out["pad_fd"], "J", "railpad dissipation per passage, frequency domain"),
+         "pad_td": _var(dims, out["pad_td"], "J", "railpad dissipation per passage, time domain"),
+         "contact_force_min_fd": _var(dims, out["fmin_fd"], "N", "minimum contact force, frequency domain"),
+         "contact_force_max_fd": _var(dims, out["fmax_fd"], "N", "maximum contact force, frequency domain"),
+         "contact_force_min_td": _var(dims, out["fmin_td"], "N", "minimum contact force, time domain"),
+         "contact_force_max_td": _var(dims, out["fmax_td"], "N", "maximum contact force, time domain"),
+         "cpu_fd": _var(dims, out["cpu_fd"], "s", "CPU time per case, frequency domain"),
+         "cpu_td": _var(dims, out["cpu_td"], "s", "CPU time per case, time domain"),
+         "periodicity_error": _var(dims, out["halves"], "1",
+                                   "relative difference of E_b/c_b between the two halves of the window")},
+        coords={"beam": ("beam", list(beams), {"units": "1", "long_name": "beam theory"}),
+                "ballast_stiffness": ("ballast_stiffness", kbs, {"units": "N m-1", "long_name": "ballast stiffness k_b"}),
+                "speed_kmh": ("speed_kmh", [float(v) for v in speeds_kmh], {"units": "km h-1", "long_name": "train speed"})})
+    return ds
+
+
+def convergence(track: Track, wheel: Wheel, speed_kmh: float, *, elements_per_bay=(3, 6, 12, 24),
+                time_steps=(1.6e-4, 8e-5, 4e-5, 2e-5), numerics: TransientNumerics = CI_TRANSIENT,
+                beam: str = "timoshenko") -> xr.Dataset:
+    """E_b/c_b, pad dissipation and contact-force extremes against element size and against time step.
+
+    The element study keeps ``numerics.time_step``; the time-step study keeps
+    ``numerics.elements_per_bay``.
+    """
+    def run(nm):
+        s = solve_transient(track, wheel, speed_kmh / 3.6, beam=beam, numerics=nm)
+        f = s.contact_force[s.window]
+        return s.energy_per_unit_damping, s.window_pad, f.min(), f.max(), s.cpu_time
+
+    by_h = np.array([run(dataclasses.replace(numerics, elements_per_bay=int(n))) for n in elements_per_bay])
+    by_dt = np.array([run(dataclasses.replace(numerics, time_step=float(d))) for d in time_steps])
+    data = {}
+    for tag, dim, arr in (("h", "elements_per_bay", by_h), ("dt", "time_step", by_dt)):
+        for col, (name, units, long_name) in enumerate((
+                ("energy", "m2 s-1", "E_b/c_b per passage"), ("pad", "J", "railpad dissipation per passage"),
+                ("contact_force_min", "N", "minimum contact force"), ("contact_force_max", "N", "maximum contact force"),
+                ("cpu", "s", "CPU time"))):
+            data[f"{name}_{tag}"] = _var((dim,), arr[:, col], units, f"{long_name} against {dim.replace('_', ' ')}")
+    return xr.Dataset(data, coords={
+        "elements_per_bay": ("elements_per_bay", list(elements_per_bay), {"units": "1", "long_name": "rail elements per sleeper bay"}),
+        "time_step": ("time_step", list(time_steps), {"units": "s", "long_name": "largest time step"})})
+
+
+def railfe_figures(path=RAILFE_CSV) -> dict:
+    """railFE's figures as {(quantity, beam, position, speed_kmh): value}; {} when the file is absent."""
+    path = Path(path)
+    if not path.exists():
+        return {}
+    with open(path) as fh:
+        rows = list(csv.DictReader(line for line in fh if not line.startswith("#")))
+    return {(r["quantity"], r["beam"], r["position"], float(r["speed_kmh"]) if r["speed_kmh"] else None):
+            float(r["value"]) for r in rows}
+
+
+def railfe_limitations(path=RAILFE_CSV) -> str:
+    """The provenance and stated limitations (the header) of the railFE figures."""
+    path = Path(path)
+    if not path.exists():
+        return ""
+    return " ".join(line.lstrip("# ").strip() for line in open(path) if line.startswith("#"))
+
+
+def contact_laws(track: Track, wheel: Wheel, speeds_kmh, *, ballast_stiffness=(None,), irregularity=None,
+                 numerics: TransientNumerics = CI_TRANSIENT, beam: str = "timoshenko") -> xr.Dataset:
+    """Linearised against Hertz contact: E_b/c_b, contact-force range and loss of contact.
+
+    Dims: contact ("linear", "hertz"), ballast_stiffness (N/m), speed_kmh.
+    """
+    contacts = ("linear", "hertz")
+    kbs = [track.ballast_stiffness if k is None else float(k) for k in ballast_stiffness]
+    arr = np.empty((4, len(contacts), len(kbs), len(speeds_kmh)))
+    for j, kb in enumerate(kbs):
+        tr, wh = with_parameters(track, wheel, ballast_stiffness=kb)
+        for i, contact in enumerate(contacts):
+            for k, kmh in enumerate(speeds_kmh):
+                s = solve_transient(tr, wh, kmh / 3.6, beam=beam, contact=contact, irregularity=irregularity,
+                                    numerics=numerics, warn=contact == "linear" and irregularity is None)
+                f = s.contact_force[s.window]
+                arr[:, i, j, k] = s.energy_per_unit_damping, f.min(), f.max(), s.loss_of_contact
+    dims = ("contact", "ballast_stiffness", "speed_kmh")
+    return xr.Dataset(
+        {"energy": _var(dims, arr[0], "m2 s-1", "E_b/c_b per passage"),
+         "contact_force_min": _var(dims, arr[1], "N", "minimum contact force"),
+         "contact_force_max": _var(dims, arr[2], "N", "maximum contact force"),
+         "loss_of_contact": _var(dims, arr[3], "1", "fraction of time without contact")},
+        coords={"contact": ("contact", list(contacts), {"units": "1", "long_name": "contact law"}),
+                "ballast_stiffness": ("ballast_stiffness", kbs, {"units": "N m-1", "long_name": "ballast stiffness k_b"}),
+                "speed_kmh": ("speed_kmh", [float(v) for v in speeds_kmh], {"units": "km h-1", "long_name": "train speed"})})
+
+
+def irregularity_sweep(track: Track, wheel: Wheel, speed_kmh: float, wavelengths, amplitudes, *,
+                       contact: str = "hertz", numerics: TransientNumerics = CI_TRANSIENT,
+                       beam: str = "timoshenko") -> xr.Dataset:
+    """E_b/c_b and contact-force range against harmonic irregularity wavelength and amplitude."""
+    from .irregularity import HarmonicIrregularity
+
+    arr = np.empty((4, len(wavelengths), len(amplitudes)))
+    for i, lam in enumerate(wavelengths):
+        for j, amp in enumerate(amplitudes):
+            s = solve_transient(track, wheel, speed_kmh / 3.6, beam=beam, contact=contact, numerics=numerics,
+                                irregularity=HarmonicIrregularity(lam, amp) if amp > 0 else None, warn=False)
+            f = s.contact_force[s.window]
+            arr[:, i, j] = s.energy_per_unit_damping, f.min(), f.max(), s.loss_of_contact
+    dims = ("wavelength", "amplitude")
+    return xr.Dataset(
+        {"energy": _var(dims, arr[0], "m2 s-1", "E_b/c_b per passage (window mean)"),
+         "contact_force_min": _var(dims, arr[1], "N", "minimum contact force"),
+         "contact_force_max": _var(dims, arr[2], "N", "maximum contact force"),
+         "loss_of_contact": _var(dims, arr[3], "1", "fraction of time without contact")},
+        coords={"wavelength": ("wavelength", [float(x) for x in wavelengths], {"units": "m", "long_name": "irregularity wavelength"}),
+                "amplitude": ("amplitude", [float(x) for x in amplitudes], {"units": "m", "long_name": "irregularity amplitude"})})
+
+
+def design_ranking(track: Track, wheel: Wheel, speed_kmh: float, levels: dict, *, irregularity=None,
+                   contact: str = "hertz", numerics: TransientNumerics = CI_TRANSIENT,
+                   beam: str = "timoshenko") -> xr.Dataset:
+    """E_b/c_b of one-at-a-time design variants, smooth (frequency domain) and uneven (time domain).
+
+    ``levels``: parameter name -> (lower, upper) values, SI units. Returns the
+    relative change from the nominal design for each (parameter, level).
+    """
+    names = list(levels)
+    base_s = energy_per_unit_damping(solve(track, wheel, speed_kmh / 3.6, beam=beam))
+
+    def uneven(tr, wh):
+        return solve_transient(tr, wh, speed_kmh / 3.6, beam=beam, contact=contact, irregularity=irregularity,
+                               numerics=numerics, warn=False).energy_per_unit_damping
+
+    base_u = uneven(track, wheel)
+    smooth, rough = np.empty((len(names), 2)), np.empty((len(names), 2))
+    for i, name in enumerate(names):
+        for j, value in enumerate(levels[name]):
+            tr, wh = with_parameters(track, wheel, **{name: value})
+            smooth[i, j] = energy_per_unit_damping(solve(tr, wh, speed_kmh / 3.6, beam=beam)) / base_s - 1
+            rough[i, j] = uneven(tr, wh) / base_u - 1
+    dims = ("parameter", "level")
+    return xr.Dataset(
+        {"change_smooth": _var(dims, smooth, "1", "relative change of E_b/c_b, smooth rail (frequency domain)"),
+         "change_uneven": _var(dims, rough, "1", "relative change of E_b/c_b, uneven rail (time domain)"),
+         "nominal_smooth": _var((), base_s, "m2 s-1", "nominal E_b/c_b, smooth rail"),
+         "nominal_uneven": _var((), base_u, "m2 s-1", "nominal E_b/c_b, uneven rail")},
+        coords={"parameter": ("parameter", names, {"units": "1", "long_name": "design parameter"}),
+                "level": ("level", ["lower", "upper"], {"units": "1", "long_name": "Table 1 level"})})
+
+
+def transition_profiles(track: Track, wheel: Wheel, speeds_kmh, before: float, after: float, *,
+                        ramp_lengths=(0.0,), start: float = -9.0, stop: float = 6.0,
+                        numerics: TransientNumerics = CI_TRANSIENT, beam: str = "timoshenko") -> xr.Dataset:
+    """Energy dissipated per sleeper along a ballast-stiffness transition at x = 0.
+
+    Dims: ramp_length (m), speed_kmh, sleeper position x (m); the energies of
+    sleepers the wheel passed fully (x in [start + run-in, stop - 3 l_s]) only.
+    """
+    from .model import BallastTransition
+
+    runs = {}
+    for r in ramp_lengths:
+        for v in speeds_kmh:
+            s = solve_transient(track, wheel, v / 3.6, beam=beam, numerics=numerics, start=start, stop=stop,
+                                ballast_stiffness=BallastTransition(before, after, 0.0, float(r)))
+            runs[r, v] = s
+    s0 = next(iter(runs.values()))
+    x = s0.sleeper_x
+    keep = (x >= s0.position[s0.window.start]) & (x <= stop - 3 * track.sleeper_spacing)
+    arr = np.array([[runs[r, v].sleeper_energy_per_unit_damping[keep] for v in speeds_kmh] for r in ramp_lengths])
+    kb = np.array([runs[r, speeds_kmh[0]].ballast_stiffness[keep] for r in ramp_lengths])
+    return xr.Dataset(
+        {"energy": _var(("ramp_length", "speed_kmh", "x"), arr, "m2 s-1", "E_b/c_b of each sleeper per passage"),
+         "ballast_stiffness": _var(("ramp_length", "x"), kb, "N m-1", "ballast stiffness of each sleeper")},
+        coords={"ramp_length": ("ramp_length", [float(r) for r in ramp_lengths], {"units": "m", "long_name": "length of the stiffness ramp"}),
+                "speed_kmh": ("speed_kmh", [float(v) for v in speeds_kmh], {"units": "km h-1", "long_name": "train speed"}),
+                "x": ("x", x[keep], {"units": "m", "long_name": "sleeper position (transition at 0)"})})
