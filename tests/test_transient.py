@@ -1,7 +1,6 @@
 """The time-domain model against the frequency-domain one, closed-form limits and invariants."""
 
 import dataclasses
-import warnings
 
 import numpy as np
 import pytest

@@ -65,8 +65,9 @@ def fra_psd(wavenumber, roughness: float = 0.0339e-4, cutoff: float = 0.8245, sc
 class RandomIrregularity:
     """A random profile with a one-sided PSD, as a sum of cosines with random phases.
 
-    r(x) = sum_k sqrt(2 S(Omega_k) dOmega) cos(Omega_k x + phi_k), Omega_k evenly
-    spaced over [2 pi / max_wavelength, 2 pi / min_wavelength], phi_k uniform
+    r(x) = sum_k sqrt(2 S(Omega_k) dOmega) cos(Omega_k x + phi_k), Omega_k the
+    midpoints of ``components`` equal bins dOmega spanning
+    [2 pi / max_wavelength, 2 pi / min_wavelength], phi_k uniform
     in [0, 2 pi) drawn from ``seed``. Its variance is int S dOmega over that band.
 
     Parameters
@@ -96,8 +97,8 @@ class RandomIrregularity:
             raise ValueError(f"min_wavelength = {lo} m must be below max_wavelength = {hi} m")
         if not isinstance(self.components, (int, np.integer)) or self.components < 1:
             raise ValueError(f"components = {self.components!r} must be an integer >= 1")
-        omega = np.linspace(2 * np.pi / hi, 2 * np.pi / lo, self.components)
-        d_omega = (omega[-1] - omega[0]) / max(self.components - 1, 1)
+        d_omega = (2 * np.pi / lo - 2 * np.pi / hi) / self.components
+        omega = 2 * np.pi / hi + d_omega * (np.arange(self.components) + 0.5)
         amp = np.sqrt(2 * np.asarray(self.psd(omega), float) * d_omega)
         if not np.all(np.isfinite(amp)):
             raise ValueError("psd(Omega) must be finite and >= 0 m^2/(rad/m) over the band")

@@ -104,7 +104,8 @@ class TransientNumerics:
 DEFAULT_TRANSIENT = TransientNumerics()
 """The reference discretisation (E_b/c_b within 0.5 % of the frequency domain)."""
 CI_TRANSIENT = TransientNumerics(elements_per_bay=6, time_step=8e-5, run_in=0.1, periods=2, margin=12)
-"""A coarse discretisation, still agreeing within 1 % (shown in the book), for CI."""
+"""A coarse discretisation for CI and the book, still agreeing with the frequency domain within 0.5 %
+(book, verification chapter; the stiff ballast near its resonance needs a longer ``run_in``)."""
 
 
 @dataclass(frozen=True)
