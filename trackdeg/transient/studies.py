@@ -158,12 +158,18 @@ def irregularity_sweep(track: Track, wheel: Wheel, speed_kmh: float, wavelengths
     from .irregularity import HarmonicIrregularity
 
     arr = np.empty((4, len(wavelengths), len(amplitudes)))
+    smooth = None
     for i, lam in enumerate(wavelengths):
         for j, amp in enumerate(amplitudes):
+            if amp == 0 and smooth is not None:
+                arr[:, i, j] = smooth
+                continue
             s = solve_transient(track, wheel, speed_kmh / 3.6, beam=beam, contact=contact, numerics=numerics,
                                 irregularity=HarmonicIrregularity(lam, amp) if amp > 0 else None, warn=False)
             f = s.contact_force[s.window]
             arr[:, i, j] = s.energy_per_unit_damping, f.min(), f.max(), s.loss_of_contact
+            if amp == 0:
+                smooth = arr[:, i, j].copy()
     dims = ("wavelength", "amplitude")
     return xr.Dataset(
         {"energy": _var(dims, arr[0], "m2 s-1", "E_b/c_b per passage (window mean)"),
