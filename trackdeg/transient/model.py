@@ -127,6 +127,24 @@ class BallastTransition:
 
 
 @dataclass(frozen=True)
+class HangingSleeper:
+    """A sleeper hanging a ``gap`` (m) above its ballast: the ballast acts only once closed.
+
+    The ballast force on the sleeper nearest ``position`` (m) is
+    max(0, k_b (w_s - gap) + c_b dw_s/dt) while w_s > gap, and zero otherwise.
+    """
+
+    position: float
+    gap: float
+
+    def __post_init__(self):
+        if not math.isfinite(self.position):
+            raise ValueError(f"position = {self.position!r} m must be finite")
+        if not (math.isfinite(self.gap) and self.gap >= 0):
+            raise ValueError(f"gap = {self.gap!r} m is out of range: it must be >= 0 m")
+
+
+@dataclass(frozen=True)
 class Mesh:
     """Assembled track: matrices over rail DOFs (2 per node) then sleeper DOFs.
 
@@ -225,7 +243,7 @@ def clamped_flexibility(track: Track, beam: str, length: float, xi):
 
 
 def build_mesh(track: Track, beam: str, first_sleeper: int, sleepers: int, elements_per_bay: int,
-               end_zone: int, absorber_damping: float, ballast_stiffness=None) -> Mesh:
+               end_zone: int, absorber_damping: float, ballast_stiffness=None, unsupported=()) -> Mesh:
     """Assemble the rail over sleepers ``first_sleeper`` .. ``first_sleeper + sleepers - 1``.
 
     Parameters
@@ -242,6 +260,9 @@ def build_mesh(track: Track, beam: str, first_sleeper: int, sleepers: int, eleme
         Peak end-zone damping alpha, 1/s (C += alpha(x) M over the rail).
     ballast_stiffness : callable or None
         k_b(x) in N/m at the sleeper positions; None keeps ``track.ballast_stiffness``.
+    unsupported : sequence of int
+        Sleepers (0-based in this mesh) whose ballast is left out of K and C
+        (hanging sleepers: the solver adds their ballast as a contact force).
     """
     beam = check_beam(beam)
     ls = track.sleeper_spacing
@@ -282,9 +303,11 @@ def build_mesh(track: Track, beam: str, first_sleeper: int, sleepers: int, eleme
         v = np.concatenate([np.full(sleepers, pad), pad + ballast, np.full(2 * sleepers, -pad)])
         return sp.coo_matrix((v, (i, j)), shape=shape)
 
-    stiffness = (stiffness + support(kp, kb)).tocsc()
+    on = np.ones(sleepers)
+    on[np.asarray(unsupported, dtype=int)] = 0.0
+    stiffness = (stiffness + support(kp, kb * on)).tocsc()
     absorber = absorber.tocsc()
-    damping = (support(cp, np.full(sleepers, cb)) + absorber).tocsc()
+    damping = (support(cp, cb * on) + absorber).tocsc()
     mass = (mass + sp.coo_matrix((np.full(sleepers, track.sleeper_mass), (s, s)), shape=shape)).tocsc()
     return Mesh(track, beam, node_x, sleeper_x, sleeper_node, kb, stiffness, mass, damping,
                 absorber, h)

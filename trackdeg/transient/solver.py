@@ -31,7 +31,7 @@ import scipy.sparse as sp
 from ..moving import ConvergenceWarning, check_speed
 from ..parameters import NOMINAL_WHEEL, Track, Wheel
 from ..rail import check_beam
-from .model import Mesh, build_mesh
+from .model import HangingSleeper, Mesh, build_mesh
 
 CONTACTS = ("linear", "hertz")
 _pbtrs = sla.get_lapack_funcs("pbtrs", dtype=float)
@@ -200,7 +200,8 @@ def _check_contact(contact: str) -> str:
 
 def solve_transient(track: Track, wheel: Wheel = NOMINAL_WHEEL, speed: float = 30.0, *,
                     beam: str = "timoshenko", contact: str = "linear", irregularity=None,
-                    ballast_stiffness=None, start: float | None = None, stop: float | None = None,
+                    ballast_stiffness=None, hanging_sleepers=(), start: float | None = None,
+                    stop: float | None = None,
                     numerics: TransientNumerics = DEFAULT_TRANSIENT, warn: bool = True
                     ) -> TransientSolution:
     """Run the wheel over the finite track in the time domain.
@@ -221,6 +222,8 @@ def solve_transient(track: Track, wheel: Wheel = NOMINAL_WHEEL, speed: float = 3
         over the run-in so that the wheel starts in static equilibrium.
     ballast_stiffness : callable or None
         k_b(x), N/m (e.g. :class:`BallastTransition`); None: uniform track.
+    hanging_sleepers : sequence of HangingSleeper
+        Sleepers whose ballast acts only after a gap has closed (non-linear).
     start, stop : float or None
         Wheel path, m (sleepers at x = i l_s). Default: a uniform-track run whose
         measured window is ``numerics.periods`` bays from x = 0 (above a sleeper).
@@ -244,8 +247,15 @@ def solve_transient(track: Track, wheel: Wheel = NOMINAL_WHEEL, speed: float = 3
     n_steps = int(round((x1 - x0) / (v * dt)))
     first = math.floor(x0 / ls) - nm.margin - nm.end_zone
     last = math.ceil(x1 / ls) + nm.margin + nm.end_zone
+    hanging = list(hanging_sleepers)
+    if not all(isinstance(h, HangingSleeper) for h in hanging):
+        raise ValueError("hanging_sleepers must be a sequence of HangingSleeper(position, gap)")
+    idx = np.array([round(h.position / ls) - first for h in hanging], dtype=int)
+    if np.any(idx < nm.end_zone) or np.any(idx > last - first - nm.end_zone) or len(set(idx)) < len(idx):
+        raise ValueError("hanging sleeper positions must be distinct and lie between the end zones, "
+                         f"{(first + nm.end_zone) * ls:g} m <= position <= {(last - nm.end_zone) * ls:g} m")
     mesh = build_mesh(track, beam, first, last - first + 1, nm.elements_per_bay, nm.end_zone,
-                      nm.absorber_damping, ballast_stiffness)
+                      nm.absorber_damping, ballast_stiffness, unsupported=idx)
     window = slice(run_in_bays * steps_per_bay, n_steps + 1)
 
     t = dt * np.arange(n_steps + 1)
@@ -256,11 +266,12 @@ def solve_transient(track: Track, wheel: Wheel = NOMINAL_WHEEL, speed: float = 3
         r = taper * np.asarray(irregularity(x), dtype=float)
         if not np.all(np.isfinite(r)):
             raise ValueError("irregularity(x) must be finite (m) along the wheel's path")
-    out = _integrate(mesh, wheel, contact, x, r, dt, window, steps_per_bay)
+    gaps = np.array([h.gap for h in hanging], dtype=float)
+    out = _integrate(mesh, wheel, contact, x, r, dt, window, steps_per_bay, idx, gaps)
     sol = TransientSolution(track, wheel, v, beam, contact, nm, t, x, *out[:3], r, mesh.sleeper_x,
                             mesh.ballast_stiffness, *out[3:], cpu_time=_time.process_time() - cpu0)
     if warn:
-        check_transient(sol, uniform=ballast_stiffness is None and start is None and stop is None)
+        check_transient(sol, uniform=ballast_stiffness is None and not hanging and start is None and stop is None)
     return sol
 
 
@@ -289,7 +300,8 @@ def _back_substitute(factor, rhs):
     return x
 
 
-def _integrate(mesh: Mesh, wheel: Wheel, contact: str, x, r, dt, window, steps_per_bay):
+def _integrate(mesh: Mesh, wheel: Wheel, contact: str, x, r, dt, window, steps_per_bay,
+               hanging=np.zeros(0, int), gaps=np.zeros(0)):
     order = _track_order(mesh)
     pos = np.empty_like(order)
     pos[order] = np.arange(order.size)
@@ -313,12 +325,26 @@ def _integrate(mesh: Mesh, wheel: Wheel, contact: str, x, r, dt, window, steps_p
     columns = np.ascontiguousarray(_back_substitute(factor, unit).T)
     cols = first_dof[:, None] - path[0] + np.arange(4)
     dofs = pos[first_dof[:, None] + np.arange(4)]
+    # hanging sleepers: their ballast force P (upward on the sleeper) is a second contact
+    hd = s_dofs[hanging]
+    kb_h = mesh.ballast_stiffness[hanging]
+    unit = np.zeros((ndof, hd.size), order="F")
+    unit[hd, np.arange(hd.size)] = 1.0
+    h_cols = _back_substitute(factor, unit) if hd.size else np.zeros((ndof, 0))
+    h_ss = h_cols[hd]
+    p_h = np.zeros(hd.size)
+    weight = np.ones(s_dofs.size)
+    spring0 = 0.0
 
     # static equilibrium at the start
     d0, nvec = dofs[0], nvecs[0]
     f0 = np.zeros(ndof)
     f0[d0] = q * nvec
-    u = _back_substitute(_cholesky_banded(k), f0)
+    if hd.size:  # static start: hanging sleepers stay hanging if the static sleeper deflection allows
+        u, p_h = _static_hanging(k, f0, hd, kb_h, gaps)
+        spring0 = 0.5 * float(kb_h @ np.maximum(u[hd] - gaps, 0) ** 2)
+    else:
+        u = _back_substitute(_cholesky_banded(k), f0)
     vel, acc = np.zeros(ndof), np.zeros(ndof)
     delta0 = q / kh if contact == "linear" else (q / ch) ** (2 / 3)
     ww = nvec @ u[d0] + local[0] * q + delta0 + r[0]
@@ -332,7 +358,7 @@ def _integrate(mesh: Mesh, wheel: Wheel, contact: str, x, r, dt, window, steps_p
     e_ballast = np.zeros(s_dofs.size)
     e_pad = np.zeros(s_dofs.size)
     e_win_b, e_win_p = np.zeros(n), np.zeros(n)
-    work = absorbed = 0.0
+    work = absorbed = work_h = 0.0
     c1, c2, c3 = 4 / dt**2, 4 / dt, 2 / dt
     hw = dt**2 / (4 * mw)
     for i in range(1, n):
@@ -342,8 +368,13 @@ def _integrate(mesh: Mesh, wheel: Wheel, contact: str, x, r, dt, window, steps_p
         w_pred = ww + dt * vw + dt**2 / 4 * aw
         a_coef = w_pred + hw * q - nvec_new @ u_r[d1] - r[i]
         b_coef = hw + nvec_new @ g[d1] + local[i]
-        force_new = _contact_force(contact, a_coef, b_coef, kh, ch)
-        u_new = u_r + force_new * g
+        if hd.size:
+            force_new, p_new = _with_hanging(contact, a_coef, b_coef, kh, ch, nvec_new @ h_cols[d1], u_r[hd],
+                                             g[hd], h_ss, u[hd], vel[hd], kb_h, cb, gaps, c3, p_h)
+            u_new = u_r + force_new * g - h_cols @ p_new
+        else:
+            force_new = _contact_force(contact, a_coef, b_coef, kh, ch)
+            u_new = u_r + force_new * g
         acc_new = c1 * (u_new - u) - c2 * vel - acc
         vel_new = vel + dt / 2 * (acc + acc_new)
         aw_new = (q - force_new) / mw
@@ -351,7 +382,11 @@ def _integrate(mesh: Mesh, wheel: Wheel, contact: str, x, r, dt, window, steps_p
         # energies with midpoint velocities (exact discrete balance)
         v_mid = 0.5 * (vel + vel_new)
         vs = v_mid[s_dofs]
-        db = dt * vs * vs
+        if hd.size:
+            weight[hanging] = 0.5 * ((p_h > 0).astype(float) + (p_new > 0))
+            work_h += -0.5 * (p_h + p_new) @ (u_new[hd] - u[hd])
+            p_h = p_new
+        db = dt * weight * vs * vs
         e_ballast += db
         dp = (dt * cp) * (v_mid[r_dofs] - vs) ** 2
         e_pad += dp
@@ -363,6 +398,9 @@ def _integrate(mesh: Mesh, wheel: Wheel, contact: str, x, r, dt, window, steps_p
         hist[:, i] = force, nvec @ u[d1] + local[i] * force, ww
 
     stored = 0.5 * u @ (k @ u) + 0.5 * vel @ (m @ vel) - stored0
+    if hd.size:  # the hanging ballast is part of the track: its spring energy is stored energy
+        spring = 0.5 * float(kb_h @ np.maximum(u[hd] - gaps, 0) ** 2)
+        stored += spring - spring0
     w0 = window.start + 1
     periods = (n - w0) / steps_per_bay
     half = w0 + (n - w0) // 2
@@ -370,6 +408,64 @@ def _integrate(mesh: Mesh, wheel: Wheel, contact: str, x, r, dt, window, steps_p
     return (hist[0], hist[1], hist[2], e_ballast, e_pad, window,
             float(e_win_b[w0:].sum() / periods), float(e_win_p[w0:].sum() / periods), halves,
             float(work), float(e_pad.sum()), float(cb * e_ballast.sum()), float(absorbed), float(stored))
+
+
+def _static_hanging(k, f0, hd, kb_h, gaps, iterations=50):
+    """Static equilibrium with hanging sleepers (ballast engaged only beyond the gap)."""
+    engaged = np.zeros(hd.size, bool)
+    for _ in range(iterations):
+        kk = k.tolil(copy=True)
+        f = f0.copy()
+        for j, d in enumerate(hd):
+            if engaged[j]:
+                kk[d, d] += kb_h[j]
+                f[d] += kb_h[j] * gaps[j]
+        u = _back_substitute(_cholesky_banded(kk.tocsr()), f)
+        new = u[hd] > gaps
+        if np.array_equal(new, engaged):
+            return u, np.where(engaged, kb_h * (u[hd] - gaps), 0.0)
+        engaged = new
+    raise RuntimeError("static equilibrium with hanging sleepers did not settle")
+
+
+def _with_hanging(contact, a, b, kh, ch, c_vec, w_r, g_s, h_ss, w_old, v_old, kb_h, cb, gaps, c3, p0):
+    """Contact force F and hanging-ballast forces P of one step.
+
+    delta = a - b F + c.P; sleeper displacements w = w_r + F g_s - H_ss P;
+    P = max(0, k_b (w - gap) + c_b v) where w > gap, else 0, v the Newmark
+    velocity c3 (w - w_old) - v_old. P_j - phi_j(P) increases with P_j, so each
+    P_j is found by a fixed-point iteration (which converges fast where the law
+    is smooth: H_ss is small against 1/k_b and 1/(c3 c_b)) or, where the
+    sleeper lands within the step and the law jumps, by bisection, sleeper by
+    sleeper (Gauss-Seidel; their coupling is weaker still).
+    """
+    def state(p):
+        f = _contact_force(contact, a + c_vec @ p, b, kh, ch)
+        w = w_r + f * g_s - h_ss @ p
+        force = kb_h * (w - gaps) + cb * (c3 * (w - w_old) - v_old)
+        return f, np.where(w > gaps, np.maximum(force, 0.0), 0.0)
+
+    p = p0.copy()
+    for _ in range(20):
+        f, p_new = state(p)
+        if np.max(np.abs(p_new - p)) <= 1e-11 * (abs(f) + np.max(np.abs(p_new)) + 1.0):
+            return f, p_new
+        p = p_new
+    for _ in range(20):
+        p_start = p.copy()
+        for j in range(p.size):
+            lo, hi = 0.0, 2 * max(state(np.where(np.arange(p.size) == j, 0.0, p))[1][j], 1.0)
+            for _ in range(80):
+                p[j] = 0.5 * (lo + hi)
+                if p[j] - state(p)[1][j] > 0:
+                    hi = p[j]
+                else:
+                    lo = p[j]
+                if hi - lo <= 1e-12 * (hi + 1.0):
+                    break
+        if np.max(np.abs(p - p_start)) <= 1e-10 * (np.max(np.abs(p)) + 1.0):
+            return _contact_force(contact, a + c_vec @ p, b, kh, ch), p
+    raise RuntimeError("hanging-sleeper contact iteration did not converge; reduce TransientNumerics.time_step")
 
 
 def _contact_force(contact, a, b, kh, ch):
