@@ -5,6 +5,8 @@ chapters:
   - file: book/energy
   - file: book/stiffness
   - file: book/parametric
+  - file: book/verification
+  - file: book/beyond_linear
   - file: book/sensitivity
   - file: book/notes
   - file: book/api

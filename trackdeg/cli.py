@@ -231,10 +231,60 @@ def _sweep(args) -> dict:
             "parameters": {k: v for k, v in parameters_dict(track, wheel).items() if k not in swept}}
 
 
+def _irregularity(text: str):
+    """WAVELENGTH_M:AMPLITUDE_M of a harmonic rail irregularity."""
+    try:
+        wavelength, amplitude = (float(x) for x in text.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"--irregularity expects WAVELENGTH_M:AMPLITUDE_M (two numbers in m), got {text!r}") from None
+    return wavelength, amplitude
+
+
+def _transient_parser(sub):
+    from .transient import CONTACTS
+
+    s = sub.add_parser(
+        "transient", help="time-domain model: one wheel passage (finite-element rail, Newmark)",
+        description="Run the wheel over a finite rail on discrete supports in the time domain and print "
+                    "E_b/c_b of the steady state, the contact-force range and the loss-of-contact fraction.")
+    _design_arguments(s, numerics=False)
+    s.add_argument("--speed-kmh", type=float, required=True, help="train speed, km/h")
+    s.add_argument("--contact", choices=CONTACTS, default="linear",
+                   help="linearised Hertz spring, or the Hertz law with loss of contact")
+    s.add_argument("--irregularity", type=_irregularity, default=None, metavar="WAVELENGTH_M:AMPLITUDE_M",
+                   help="harmonic rail irregularity, wavelength and amplitude in m (e.g. 0.6:50e-6)")
+    s.add_argument("--json", action="store_true", help=argparse.SUPPRESS)  # JSON is the only format
+
+
+def _transient(args) -> dict:
+    from .transient import DEFAULT_TRANSIENT, HarmonicIrregularity, solve_transient
+
+    track, wheel, _ = _design(args)
+    v_kmh = args.speed_kmh
+    _check_speeds_kmh(track, args.beam, [v_kmh])
+    if v_kmh == 0:
+        raise ValueError("speed = 0 km/h is out of range for the time-domain model: it must be > 0 km/h")
+    profile = None if args.irregularity is None else HarmonicIrregularity(*args.irregularity)
+    sol = solve_transient(track, wheel, v_kmh / 3.6, beam=args.beam, contact=args.contact,
+                          irregularity=profile)
+    window = sol.contact_force[sol.window]
+    return {"beam": args.beam, "contact": args.contact, "speed_kmh": v_kmh,
+            "energy_per_unit_damping": sol.energy_per_unit_damping,
+            "contact_force_min": float(window.min()), "contact_force_max": float(window.max()),
+            "loss_of_contact": sol.loss_of_contact,
+            "irregularity": None if profile is None else {"wavelength": profile.wavelength,
+                                                          "amplitude": profile.amplitude},
+            "energy_balance_residual": sol.energy_residual, "cpu_time": sol.cpu_time,
+            "parameters": parameters_dict(track, wheel),
+            "numerics": {**dataclasses.asdict(DEFAULT_TRANSIENT), "time_step_used": float(sol.time[1])}}
+
+
 SUBCOMMANDS = {
     "energy": (_energy_parser, _energy),
     "stiffness": (_stiffness_parser, _stiffness),
     "sweep": (_sweep_parser, _sweep),
+    "transient": (_transient_parser, _transient),
 }
 """name -> (function adding the subparser, function running it and returning a JSON-able dict)."""
 
