@@ -11,6 +11,13 @@ parse:
     - dollarmath
     - amsmath
 
+# The repository's public URL: the one setting of the launch buttons (Binder, Colab, JupyterHub) and of
+# the notebooks' install cells. Empty here: `make book` then takes the URL of the clone's `origin`
+# remote (or REPOSITORY_URL=...); `tools/chapters.py set-repository URL` writes it here and into the cells.
+repository:
+  url: ""
+  branch: main
+
 html:
   use_repository_button: false
   use_issues_button: false
@@ -21,10 +28,10 @@ html:
     utterances: false
 
 launch_buttons:
-  notebook_interface: classic
-  binderhub_url: ""
-  jupyterhub_url: ""
-  colab_url: ""
+  notebook_interface: jupyterlab
+  binderhub_url: "https://mybinder.org"
+  jupyterhub_url: ""  # a JupyterHub with nbgitpuller (for example a university's), if there is one
+  colab_url: "https://colab.research.google.com"
   deepnote_url: ""
   thebe: false
 

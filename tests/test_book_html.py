@@ -272,3 +272,107 @@ def test_screenshots_are_taken(rendered):
         shot = page["screenshot"]
         assert shot.is_file() and shot.stat().st_size > 10_000, docname
         assert shot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", docname
+
+
+class _DevTools:
+    """One headless-Chromium page driven over the DevTools protocol (keyboard input, JavaScript)."""
+
+    KEYS = {"ArrowRight": 39, "ArrowLeft": 37}
+
+    def __init__(self, chromium: Path, url: str):
+        import asyncio
+        import json
+        import time
+        import urllib.request
+
+        from tornado.websocket import websocket_connect
+
+        self._json, self._time = json, time
+        self.profile = tempfile.TemporaryDirectory(prefix="trackdeg-devtools-")
+        self.proc = subprocess.Popen(
+            [str(chromium), "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
+             "--disable-background-networking", "--disable-component-update", "--disable-sync",
+             "--disable-dev-shm-usage", f"--user-data-dir={self.profile.name}", "--remote-debugging-port=0", url],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        port_file = Path(self.profile.name) / "DevToolsActivePort"
+        deadline = time.monotonic() + 60
+        while not (port_file.is_file() and port_file.read_text().strip()) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        port = port_file.read_text().split()[0]
+        pages = []
+        while not pages and time.monotonic() < deadline:
+            with urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list") as reply:
+                pages = [t for t in json.load(reply) if t["type"] == "page"]
+            time.sleep(0.1)
+        self.loop, self.count = asyncio.new_event_loop(), 0
+
+        async def connect():
+            return await websocket_connect(pages[0]["webSocketDebuggerUrl"], max_message_size=2**26)
+
+        self.ws = self.loop.run_until_complete(connect())
+
+    def call(self, method: str, **params):
+        import asyncio
+
+        self.count += 1
+        ident = self.count
+
+        async def exchange():
+            await self.ws.write_message(self._json.dumps({"id": ident, "method": method, "params": params}))
+            while True:
+                message = self._json.loads(await self.ws.read_message())
+                if message.get("id") == ident:
+                    return message
+
+        message = self.loop.run_until_complete(asyncio.wait_for(exchange(), 60))
+        assert "error" not in message, message
+        return message["result"]
+
+    def js(self, expression: str):
+        result = self.call("Runtime.evaluate", expression=expression, returnByValue=True)
+        assert "exceptionDetails" not in result, result["exceptionDetails"]
+        return result["result"].get("value")
+
+    def wait_for(self, expression: str, seconds: float = 30):
+        deadline = self._time.monotonic() + seconds
+        while not self.js(expression):
+            assert self._time.monotonic() < deadline, f"timed out waiting for {expression}"
+            self._time.sleep(0.1)
+
+    def press(self, key: str):
+        for kind in ("keyDown", "keyUp"):
+            self.call("Input.dispatchKeyEvent", type=kind, key=key, code=key, windowsVirtualKeyCode=self.KEYS[key])
+
+    def close(self):
+        self.ws.close()
+        self.proc.terminate()
+        self.proc.wait(30)
+        self.loop.close()
+        self.profile.cleanup()
+
+
+def test_explorer_sliders_move_the_figure(server, chromium, html_dir):
+    """Moving each slider of the explorer page with the keyboard redraws the curve or the resonance lines."""
+    page = html_dir / "book" / "explorer.html"
+    assert page.is_file(), "the explorer page was not built"
+    static = page.read_text(encoding="utf-8")
+    assert "plotly" not in static.lower() and not _external_assets(static)
+    server.requests.clear()
+    browser = _DevTools(chromium, f"http://127.0.0.1:{server.server_address[1]}/book/explorer.html")
+    try:
+        browser.wait_for("!!document.querySelector('.td-explorer .td-curve')")
+        sliders = browser.js("[...document.querySelectorAll('.td-explorer input[type=range]')].map(i => i.id)")
+        assert len(sliders) >= 6, sliders
+        for ident in sliders:
+            state = ("JSON.stringify([document.querySelector('.td-explorer .td-curve').getAttribute('d'),"
+                     "[...document.querySelectorAll('.td-explorer .td-resonance')].map(l => l.getAttribute('x1'))])")
+            before, value = browser.js(state), browser.js(f"document.getElementById('{ident}').value")
+            at_max = browser.js(f"(e => e.value === e.max)(document.getElementById('{ident}'))")
+            browser.js(f"document.getElementById('{ident}').focus()")
+            browser.press("ArrowLeft" if at_max else "ArrowRight")
+            assert browser.js(f"document.getElementById('{ident}').value") != value, f"{ident} did not move"
+            assert browser.js(state) != before, f"moving {ident} did not change the figure"
+    finally:
+        browser.close()
+    missing = [(p, c) for p, c in server.requests if c >= 400 and p != "/favicon.ico"]
+    assert missing == []

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import hashlib
+import json
+import os
 import stat
 import subprocess
 import sys
@@ -40,56 +42,69 @@ def _dataset(scale: float = 1.0) -> xr.Dataset:
     )
 
 
-def _run_driver(root: Path, *args: str) -> subprocess.CompletedProcess:
+def _run_driver(root: Path, *args: str, **env: str) -> subprocess.CompletedProcess:
     return subprocess.run(
         [sys.executable, str(root / "tools" / "chapters.py"), *args],
-        cwd=root,
-        capture_output=True,
-        text=True,
-        timeout=600,
+        cwd=root, capture_output=True, text=True, timeout=600, env={**os.environ, **env},
     )
 
 
-def _model_defaults(driver, root) -> dict:
-    chapter = driver.notebook_chapters(root / "_toc.yml", "model")[0]
-    return driver.parameter_defaults(chapter.path)
+def _chapter(driver, name):
+    return driver.find_chapter(name)
 
 
 def test_unknown_parameter_is_refused_before_executing(driver, root, tmp_path):
-    valid = sorted(_model_defaults(driver, root))
-    params = tmp_path / "params.yaml"
-    params.write_text("ballast_stifness: 1.0e8\n")
-    staging, results = tmp_path / "staging", tmp_path / "results"
-    proc = _run_driver(
-        root, "run", "--only", "model", "--params", str(params),
-        "--staging", str(staging), "--results", str(results),
-    )
-    assert proc.returncode != 0
-    assert "ballast_stifness" in proc.stderr
-    assert f"valid parameters: {', '.join(valid)}" in proc.stderr
-    assert "running" not in proc.stdout
-    assert not staging.exists() and not results.exists()
-
-
-def test_unknown_parameter_with_output_writes_nothing(root, tmp_path):
     params = tmp_path / "params.yaml"
     params.write_text("ballast_stifness: 1.0e8\n")
     out = tmp_path / "run"
-    proc = _run_driver(root, "run", "--only", "model", "--params", str(params), "--output", str(out))
-    assert proc.returncode != 0
-    assert "ballast_stifness" in proc.stderr
+    proc = _run_driver(root, "rerun", "model", "--params", str(params), "--output", str(out))
+    assert proc.returncode == 1
+    assert "'ballast_stifness'" in proc.stderr
+    assert "valid parameters:" in proc.stderr and "ballast_stiffness" in proc.stderr and "speed_min_kmh" in proc.stderr
+    assert "running" not in proc.stdout
     assert not out.exists()
 
 
-def test_results_dir_cannot_be_overridden(driver, root):
-    chapter = driver.notebook_chapters(root / "_toc.yml", "model")[0]
-    with pytest.raises(driver.DriverError, match="results_dir"):
-        driver.check_params(chapter, {"results_dir": "/elsewhere"})
+def test_track_fields_at_top_level_fold_into_overrides(driver):
+    checked = driver.check_params(_chapter(driver, "model"), {"ballast_stiffness": 100_000_000, "speed_max_kmh": 200})
+    assert checked == {"overrides": {"ballast_stiffness": 1e8}, "speed_max_kmh": 200.0}
+    assert isinstance(checked["overrides"]["ballast_stiffness"], float)
+    merged = driver.check_params(_chapter(driver, "energy"),
+                                 {"overrides": {"pad_stiffness": 2e8}, "sleeper_spacing": 0.7})
+    assert merged == {"overrides": {"pad_stiffness": 2e8, "sleeper_spacing": 0.7}}
 
 
-def test_unknown_chapter_lists_chapters(driver, root):
+@pytest.mark.parametrize(("params", "message"), [
+    ({"overrides": {"ballast_stifness": 1e8}}, "unknown track/wheel field.*'ballast_stifness'.*valid: .*ballast_stiffness"),
+    ({"ballast_stiffness": -1e6}, "ballast_stiffness.*out of range"),
+    ({"ballast_stiffness": "1e8"}, "ballast_stiffness must be a float"),
+    ({"ballast_stiffness": True}, "ballast_stiffness must be a float"),
+    ({"overrides": {"pad_damping": 1e4}, "pad_damping": 2e4}, "given twice.*pad_damping"),
+    ({"doubling_speeds_kmh": 50.0}, "doubling_speeds_kmh must be a list"),
+    ({"speed_max_kmh": "fast"}, "speed_max_kmh must be a float"),
+    ({"largest_harmonics": 4.5}, "largest_harmonics must be a int"),
+    ({"results_dir": "/elsewhere"}, "results_dir.*set by the driver"),
+])
+def test_bad_parameters_are_refused_by_name(driver, params, message):
+    with pytest.raises(driver.DriverError, match=message):
+        driver.check_params(_chapter(driver, "model"), params)
+
+
+def test_chapter_without_overrides_refuses_track_fields(driver):
+    with pytest.raises(driver.DriverError, match="unknown parameter.*'ballast_stiffness'.*valid parameters: beam"):
+        driver.check_params(_chapter(driver, "notes"), {"ballast_stiffness": 1e8})
+
+
+def test_parameter_given_twice_in_yaml_is_refused(driver, tmp_path):
+    params = tmp_path / "p.yaml"
+    params.write_text("ballast_stiffness: 1e8\nspeed_max_kmh: 200\nballast_stiffness: 2e8\n")
+    with pytest.raises(driver.DriverError, match="given twice: ballast_stiffness"):
+        driver.load_params(params)
+
+
+def test_unknown_chapter_lists_chapters(driver):
     with pytest.raises(driver.DriverError, match="no notebook chapter named 'nope'.*model"):
-        driver.notebook_chapters(root / "_toc.yml", "nope")
+        driver.find_chapter("nope")
 
 
 def test_yaml_floats_stay_floats(driver, data_dir, tmp_path):
@@ -98,17 +113,35 @@ def test_yaml_floats_stay_floats(driver, data_dir, tmp_path):
     loaded = driver.load_params(params)
     assert loaded == {"value": 2, "other": 1e8, "third": 3.0, "name": "soft"}
     assert isinstance(loaded["other"], float) and isinstance(loaded["third"], float)
-    chapter = driver.notebook_chapters(data_dir / "_toc.yml")[0]
+    chapter = driver.find_chapter("failing", data_dir / "_toc.yml")
     checked = driver.check_params(chapter, {"value": 2, "fail": False})
     assert isinstance(checked["value"], float) and checked["fail"] is False
 
 
-def test_parameter_names_come_from_tagged_cell(driver, root, data_dir):
-    assert "results_dir" in _model_defaults(driver, root)
-    failing = driver.notebook_chapters(data_dir / "_toc.yml")[0]
-    assert driver.parameter_defaults(failing.path) == {
-        "results_dir": ".", "fail": False, "value": 1.0,
-    }
+def test_parameter_names_come_from_tagged_cell(driver, data_dir):
+    failing = driver.find_chapter("failing", data_dir / "_toc.yml")
+    assert driver.parameter_defaults(failing.path) == {"results_dir": ".", "fail": False, "value": 1.0}
+
+
+def test_every_chapter_takes_overrides_but_notes(driver):
+    for chapter in driver.read_toc():
+        defaults = driver.parameter_defaults(chapter.path)
+        assert ("overrides" in defaults) == (chapter.name != "notes"), chapter.name
+        if "overrides" in defaults:
+            assert defaults["overrides"] == {}, chapter.name
+        text = chapter.path.read_text()
+        assert "td.with_parameters(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, **overrides)" in text or chapter.name == "notes"
+        assert "bending_stiffness" not in defaults and "ballast_stiffness" not in defaults, chapter.name
+
+
+def test_parameters_cells_give_units(driver):
+    """Every numeric knob of a parameters cell carries a comment (its unit, or what it counts)."""
+    import papermill
+
+    for chapter in driver.read_toc():
+        for name, info in papermill.inspect_notebook(str(chapter.path)).items():
+            if name not in ("results_dir", "beam", "overrides", "rail_lower", "rail_upper") and info["help"] == "":
+                raise AssertionError(f"{chapter.name}: parameter {name} has no unit comment")
 
 
 def test_failing_cell_names_chapter_and_exits_nonzero(driver, root, data_dir, tmp_path):
@@ -116,67 +149,66 @@ def test_failing_cell_names_chapter_and_exits_nonzero(driver, root, data_dir, tm
     params.write_text("fail: true\n")
     source = _digest(data_dir / "failing.ipynb")
     with pytest.raises(driver.DriverError) as info:
-        driver.run(
-            toc=data_dir / "_toc.yml", params_file=params,
-            output=tmp_path / "api", log=lambda msg: None,
-        )
-    assert "chapter failing failed" in str(info.value)
-    assert "requested failure" in str(info.value)
+        driver.rerun("failing", params, tmp_path / "api", toc=data_dir / "_toc.yml", html=False, log=lambda m: None)
+    assert "chapter failing failed" in str(info.value) and "requested failure" in str(info.value)
+    assert sorted(p.name for p in (tmp_path / "api").iterdir()) == ["failing.failed.ipynb"]
 
-    proc = _run_driver(
-        root, "--toc", str(data_dir / "_toc.yml"), "run",
-        "--params", str(params), "--output", str(tmp_path / "cli"),
-    )
-    assert proc.returncode != 0
+    proc = _run_driver(root, "--toc", str(data_dir / "_toc.yml"), "rerun", "failing", "--no-html",
+                       "--params", str(params), "--output", str(tmp_path / "cli"))
+    assert proc.returncode == 1
     assert "chapter failing failed: RuntimeError: requested failure" in proc.stderr
     assert _digest(data_dir / "failing.ipynb") == source
 
 
-def test_reference_run_stages_book_and_reports_time(driver, data_dir, tmp_path):
+def test_reference_run_executes_into_staging_over_ipc(driver, root, data_dir, tmp_path):
     staging, results = tmp_path / "staging", tmp_path / "results"
     before = _tree(data_dir)
-    times = driver.run(
-        toc=data_dir / "_toc.yml", staging=staging, results=results, log=lambda msg: None,
-    )
-    assert set(times) == {"failing"} and times["failing"] > 0
-    assert (staging / "_toc.yml").is_file() and (staging / "intro.md").is_file()
+    seconds = driver.run("failing", data_dir / "_toc.yml", staging, results, log=lambda msg: None)
+    assert seconds > 0
     executed = (staging / "failing.ipynb").read_text()
     assert "2.0" in executed and str(results) in executed
-    assert results.is_dir()
-    assert _tree(data_dir) == before
+    assert results.is_dir() and _tree(data_dir) == before
+    assert sorted(p.name for p in staging.iterdir()) == ["failing.ipynb"], "IPC sockets or partial files left behind"
+    proc = _run_driver(root, "--toc", str(data_dir / "_toc.yml"), "rerun", "failing", "--no-html",
+                       "--output", str(tmp_path / "cli"))
+    assert proc.returncode == 0, proc.stderr
+    assert "without encryption" not in proc.stdout + proc.stderr
 
 
-def test_user_rerun_writes_output_folder_not_results(driver, root, tmp_path):
-    defaults = _model_defaults(driver, root)
-    name = next(k for k, v in defaults.items() if isinstance(v, float))
-    value = int(round(defaults[name])) + 1
-    params = tmp_path / "my-track.yaml"
-    params.write_text(f"{name}: {value}\n")
-    out = tmp_path / "my-run"
-    results = root / "results"
-    before = _tree(results) if results.exists() else None
-    digests = {p: _digest(results / p) for p in before or {}}
-    book_before = _tree(root / "book")
-    proc = subprocess.run(
-        ["make", "--no-print-directory", "chapter", "NAME=model", f"PARAMS={params}", f"OUT={out}"],
-        cwd=root, capture_output=True, text=True, timeout=600,
-    )
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "chapter model: ok in" in proc.stdout
-    assert (out / "model.ipynb").is_file()
-    assert f"{name} = {float(value)!r}" in (out / "model.ipynb").read_text()
-    written = sorted(out.glob("*.nc"))
-    assert written, "the chapter wrote no NetCDF file into OUT"
-    for path in written:
-        ds = tio.load_results(path)
-        assert ds.attrs[f"param_{name}"] == float(value)
-        assert isinstance(ds.attrs[f"param_{name}"], (float, np.floating))
-    if before is None:
-        assert not results.exists()
-    else:
-        assert _tree(results) == before
-        assert {p: _digest(results / p) for p in before} == digests
-    assert _tree(root / "book") == book_before
+def test_rules_make_a_reader_depend_on_the_chapter_it_reads(driver, data_dir, tmp_path):
+    for name, source in (("first", "save('first.nc')"), ("second", "load('first.nc')")):
+        nb = json.loads((data_dir / "failing.ipynb").read_text())
+        nb["cells"][-1]["source"] = source
+        (tmp_path / f"{name}.ipynb").write_text(json.dumps(nb))
+    (tmp_path / "intro.md").write_text("# intro\n")
+    (tmp_path / "_toc.yml").write_text("format: jb-book\nroot: intro\nchapters:\n- file: first\n- file: second\n")
+    rules = driver.rules(tmp_path / "_toc.yml").splitlines()
+    assert "EXECUTED := $(STAGE)/first.ipynb $(STAGE)/second.ipynb" in rules
+    assert "$(STAGE)/second.ipynb: $(STAGE)/first.ipynb" in rules
+    assert not any(line.startswith("$(STAGE)/first.ipynb:") for line in rules)
+
+
+@pytest.mark.parametrize("out", ["book", "results", ".", "trackdeg/x", "_build", "tests", ".."])
+def test_output_may_not_be_a_project_folder(driver, root, out):
+    before = _tree(root / "book")
+    proc = subprocess.run(["make", "--no-print-directory", "chapter", "NAME=model", f"OUT={out}"],
+                          cwd=root, capture_output=True, text=True, timeout=600)
+    assert proc.returncode != 0
+    assert "choose another one" in proc.stderr
+    assert _tree(root / "book") == before
+
+
+def test_make_chapter_passes_names_without_a_shell(root, tmp_path):
+    pwned = tmp_path / "pwned"
+    for var in (f"NAME=model'; touch {pwned}; echo '", f'NAME=model"; touch {pwned}; echo "'):
+        proc = subprocess.run(["make", "--no-print-directory", "chapter", var], cwd=root,
+                              capture_output=True, text=True, timeout=600)
+        assert proc.returncode != 0
+        assert "no notebook chapter named" in proc.stderr
+    proc = subprocess.run(["make", "--no-print-directory", "chapter", "NAME=model", f"PARAMS={tmp_path}/x'$(touch {pwned})'.yaml"],
+                          cwd=root, capture_output=True, text=True, timeout=600)
+    assert proc.returncode != 0 and "cannot read parameter file" in proc.stderr
+    assert not pwned.exists()
 
 
 def test_save_results_writes_mode_0644_with_provenance(tmp_path):

@@ -1,635 +1,344 @@
 #!/usr/bin/env python3
-"""Execute the notebook chapters of the book with papermill.
+"""Execute the book's notebook chapters with papermill, and rerun one with a user's parameters, rendered.
 
-Usage::
-
-    python tools/chapters.py list
-    python tools/chapters.py run [--only NAME] [--params FILE.yaml] [--output DIR]
-
-``run`` without ``--output`` copies the book sources (``_config.yml``,
-``_toc.yml``, ``book/`` and bibliography files) into a staging folder and
-executes every notebook listed in the table of contents there, with the
-working directory set to the notebook's staged folder and the parameter
-``results_dir`` pointing at the top-level ``results/`` folder. The sources
-are never written to. With ``--output DIR`` the selected chapters are run
-into ``DIR`` instead: the executed notebook and the chapter's results go
-there and neither the staging folder nor ``results/`` is touched.
+``rules`` (make rules, for the Makefile), ``stage`` and ``run NAME`` (the book's build), ``set-repository URL``,
+``rerun NAME [--params FILE.yaml] [--output DIR]`` (or CHAPTER_NAME/CHAPTER_PARAMS/CHAPTER_OUT from ``make
+chapter``, without a shell): the executed notebook, its NetCDF results, an HTML page and the figures as PNG
+and SVG, or nothing if refused.
 """
-
-from __future__ import annotations
 
 import argparse
 import ast
+import base64
+import dataclasses
 import json
 import os
 import re
 import shutil
+import subprocess
 import sys
 import tempfile
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
 import yaml
 
 ROOT = Path(__file__).resolve().parent.parent
-PARAMETERS_TAG = "parameters"
-RESULTS_PARAM = "results_dir"
-KERNEL_NAME = "python3"
+TOC, STAGE, RESULTS = ROOT / "_toc.yml", ROOT / "_build" / "executed", ROOT / "results"
+RESULTS_PARAM, OVERRIDES_PARAM, KERNEL = "results_dir", "overrides", "trackdeg"
+PROTECTED = ("book", "trackdeg", "tests", "tools", "benchmarks", ".ci", ".git", ".venv", "results", "_build")
+"""Folders of the project a rerun may not write into, hold or lie in (sources, results, the build)."""
 
 
 class DriverError(Exception):
-    """Error that stops the driver with a message and a non-zero exit."""
+    """Error that stops the driver with a message and exit status 1."""
 
 
-@dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True)
 class Chapter:
-    """A chapter listed in the table of contents.
-
-    Parameters
-    ----------
-    name : str
-        File stem, used with ``--only`` (e.g. ``"model"``).
-    docname : str
-        Path relative to the book root without suffix (e.g. ``"book/model"``).
-    path : pathlib.Path
-        Source file.
-    """
-
+    """A notebook chapter of the table of contents: ``name`` (file stem), ``docname``, ``path``."""
     name: str
     docname: str
     path: Path
 
-    @property
-    def is_notebook(self) -> bool:
-        """bool: Whether the chapter is a Jupyter notebook."""
-        return self.path.suffix == ".ipynb"
 
-
-def _float_loader() -> type:
-    """Build a YAML loader that also reads ``1e6``-style numbers as floats.
-
-    Returns
-    -------
-    type
-        Subclass of :class:`yaml.SafeLoader`.
-    """
-
-    class Loader(yaml.SafeLoader):
-        pass
-
-    Loader.add_implicit_resolver(
-        "tag:yaml.org,2002:float",
-        re.compile(
-            r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
-            |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
-            |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
-            |[-+]?\.(?:inf|Inf|INF)
-            |\.(?:nan|NaN|NAN))$""",
-            re.X,
-        ),
-        list("-+0123456789."),
-    )
-    return Loader
-
-
-def load_params(path: str | os.PathLike | None) -> dict:
-    """Read user parameters from a YAML mapping.
-
-    Parameters
-    ----------
-    path : str or os.PathLike or None
-        YAML file; ``None`` gives no parameters.
-
-    Returns
-    -------
-    dict
-        Parameter names and values; floats stay floats, including ``1e6``.
-
-    Raises
-    ------
-    DriverError
-        If the file is missing, is not valid YAML or is not a mapping with
-        string keys.
-    """
-    if path is None:
-        return {}
-    path = Path(path)
+def read_toc(toc: Path = TOC) -> list[Chapter]:
+    """Every notebook of a Jupyter Book table of contents in reading order (read by sphinx-external-toc)."""
+    from sphinx_external_toc.parsing import parse_toc_yaml
     try:
-        text = path.read_text()
-    except OSError as exc:
-        raise DriverError(f"cannot read parameter file {path}: {exc}") from exc
-    try:
-        data = yaml.load(text, Loader=_float_loader())
-    except yaml.YAMLError as exc:
-        raise DriverError(f"parameter file {path} is not valid YAML: {exc}") from exc
-    if data is None:
-        return {}
-    if not isinstance(data, dict) or not all(isinstance(k, str) for k in data):
-        raise DriverError(
-            f"parameter file {path} must be a YAML mapping of names to values"
-        )
-    return data
-
-
-def _toc_entries(node) -> list[str]:
-    """Collect the ``file`` / ``root`` entries of a table of contents node.
-
-    Parameters
-    ----------
-    node : dict or list
-        Part of the parsed ``_toc.yml``.
-
-    Returns
-    -------
-    list of str
-        Document names in reading order.
-    """
-    found: list[str] = []
-    if isinstance(node, list):
-        for item in node:
-            found.extend(_toc_entries(item))
-    elif isinstance(node, dict):
-        for key in ("root", "file"):
-            if isinstance(node.get(key), str):
-                found.append(node[key])
-        for key in ("parts", "chapters", "sections"):
-            if key in node:
-                found.extend(_toc_entries(node[key]))
-    return found
-
-
-def read_toc(toc: str | os.PathLike) -> list[Chapter]:
-    """List the documents of a Jupyter Book table of contents.
-
-    Parameters
-    ----------
-    toc : str or os.PathLike
-        Path of ``_toc.yml``; documents are resolved relative to its folder.
-
-    Returns
-    -------
-    list of Chapter
-        Every document in reading order.
-
-    Raises
-    ------
-    DriverError
-        If the file cannot be read or a listed document does not exist.
-    """
-    toc = Path(toc)
-    try:
-        data = yaml.safe_load(toc.read_text())
-    except (OSError, yaml.YAMLError) as exc:
+        site = parse_toc_yaml(Path(toc))
+    except Exception as exc:  # its parser raises several types
         raise DriverError(f"cannot read table of contents {toc}: {exc}") from exc
-    root = toc.parent
-    chapters = []
-    for docname in _toc_entries(data):
-        candidates = [root / docname] if Path(docname).suffix else [
-            root / f"{docname}{ext}" for ext in (".ipynb", ".md", ".rst")
-        ]
-        path = next((p for p in candidates if p.is_file()), None)
-        if path is None:
-            raise DriverError(f"{toc}: listed document {docname!r} not found")
-        stem = str(Path(docname).with_suffix("")) if Path(docname).suffix else docname
-        chapters.append(Chapter(name=path.stem, docname=stem, path=path))
-    return chapters
+    paths = {doc: Path(toc).parent / f"{doc}.ipynb" for doc in site}
+    return [Chapter(Path(doc).name, doc, path) for doc, path in paths.items() if path.is_file()]
 
 
-def notebook_chapters(toc: str | os.PathLike, only: str | None = None) -> list[Chapter]:
-    """Select the notebook chapters of a table of contents.
-
-    Parameters
-    ----------
-    toc : str or os.PathLike
-        Path of ``_toc.yml``.
-    only : str, optional
-        Chapter name (file stem) or document name to keep.
-
-    Returns
-    -------
-    list of Chapter
-        Notebook chapters in reading order.
-
-    Raises
-    ------
-    DriverError
-        If ``only`` names no notebook chapter.
-    """
-    chapters = [c for c in read_toc(toc) if c.is_notebook]
-    if only is None:
-        return chapters
-    selected = [c for c in chapters if only in (c.name, c.docname)]
-    if not selected:
-        names = ", ".join(c.name for c in chapters) or "(none)"
-        raise DriverError(f"no notebook chapter named {only!r}; chapters: {names}")
-    return selected
+def find_chapter(name: str, toc: Path = TOC) -> Chapter:
+    """The chapter called ``name`` (file stem or docname); any other name is refused, naming the chapters."""
+    chapters = read_toc(toc)
+    found = [c for c in chapters if name in (c.name, c.docname)]
+    if found:
+        return found[0]
+    raise DriverError(f"no notebook chapter named {name!r}; chapters: {', '.join(c.name for c in chapters)}")
 
 
-def _parameters_cell(notebook: dict, path: Path) -> dict:
-    """Return the cell tagged ``parameters`` of a notebook.
-
-    Parameters
-    ----------
-    notebook : dict
-        Notebook JSON.
-    path : pathlib.Path
-        Notebook path, for messages.
-
-    Returns
-    -------
-    dict
-        The tagged code cell.
-
-    Raises
-    ------
-    DriverError
-        If there is no such cell.
-    """
-    for cell in notebook.get("cells", []):
-        if cell.get("cell_type") == "code" and PARAMETERS_TAG in cell.get(
-            "metadata", {}
-        ).get("tags", []):
-            return cell
-    raise DriverError(f"{path}: no code cell tagged {PARAMETERS_TAG!r}")
+def reads(chapter: Chapter, chapters: list[Chapter]) -> list[Chapter]:
+    """The other chapters whose results file (``<name>.nc``) ``chapter`` names in its source."""
+    return [c for c in chapters if c != chapter and f"{c.name}.nc" in chapter.path.read_text(encoding="utf-8")]
 
 
-def parameter_defaults(path: str | os.PathLike) -> dict:
-    """Read the parameters a notebook accepts.
-
-    The source of the cell tagged ``parameters`` is parsed with :mod:`ast`;
-    each assignment target name is a parameter.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-        Notebook file.
-
-    Returns
-    -------
-    dict
-        Parameter name to default value (the literal, or ``None`` when the
-        default is not a literal expression).
-
-    Raises
-    ------
-    DriverError
-        If the notebook has no parameters cell, the cell does not parse, or
-        it does not define ``results_dir``.
-    """
-    path = Path(path)
-    notebook = json.loads(path.read_text())
-    cell = _parameters_cell(notebook, path)
-    source = cell["source"]
-    if isinstance(source, list):
-        source = "".join(source)
+def _literal(text: str):
+    """The value of a literal default of a parameters cell; ``None`` for an expression."""
     try:
-        tree = ast.parse(source)
-    except SyntaxError as exc:
-        raise DriverError(f"{path}: parameters cell does not parse: {exc}") from exc
-    defaults: dict = {}
-    for stmt in tree.body:
-        if isinstance(stmt, ast.Assign):
-            targets, value = stmt.targets, stmt.value
-        elif isinstance(stmt, ast.AnnAssign):
-            targets, value = [stmt.target], stmt.value
-        else:
-            continue
-        for target in targets:
-            for node in ast.walk(target):
-                if isinstance(node, ast.Name):
-                    try:
-                        defaults[node.id] = ast.literal_eval(value) if value else None
-                    except ValueError:
-                        defaults[node.id] = None
+        return ast.literal_eval(text)
+    except (ValueError, SyntaxError):
+        return None
+
+
+def parameter_defaults(path: Path) -> dict:
+    """The parameters of a notebook's ``parameters`` cell and their defaults (papermill; no literal: None)."""
+    import papermill
+    try:
+        defaults = {k: _literal(v["default"]) for k, v in papermill.inspect_notebook(str(path)).items()}
+    except Exception as exc:
+        raise DriverError(f"{path}: cannot read its parameters: {exc}") from exc
     if RESULTS_PARAM not in defaults:
-        raise DriverError(f"{path}: parameters cell does not define {RESULTS_PARAM!r}")
+        raise DriverError(f"{path}: its parameters cell does not define {RESULTS_PARAM!r}")
     return defaults
 
 
+class _Loader(yaml.SafeLoader):
+    """Safe YAML loader that reads ``1e6`` as a float and refuses a key given twice."""
+    def construct_mapping(self, node, deep=False):
+        keys = [self.construct_object(k, deep=deep) for k, _ in node.value]
+        twice = sorted({str(k) for k in keys if keys.count(k) > 1})
+        if twice:
+            raise DriverError(f"parameter(s) given twice: {', '.join(twice)} (line {node.start_mark.line + 1})")
+        return super().construct_mapping(node, deep=deep)
+
+
+_Loader.add_implicit_resolver("tag:yaml.org,2002:float", re.compile(
+    r"^[-+]?(?:[0-9][0-9_]*\.?[0-9_]*|\.[0-9_]+)[eE][-+]?[0-9]+$"), list("-+0123456789."))
+
+
+def load_params(path: str | os.PathLike | None) -> dict:
+    """Read user parameters from a YAML mapping (``None``: no parameters)."""
+    if not path:
+        return {}
+    try:
+        data = yaml.load(Path(path).read_text(), Loader=_Loader)
+    except (OSError, yaml.YAMLError) as exc:
+        raise DriverError(f"cannot read parameter file {path}: {exc}") from exc
+    if not isinstance(data or {}, dict) or not all(isinstance(k, str) for k in data or {}):
+        raise DriverError(f"parameter file {path} must be a YAML mapping of names to values")
+    return data or {}
+
+
+def _coerce(name: str, value, default):
+    """``value`` checked against the type of ``default``; ints become floats where floats are meant."""
+    number = isinstance(value, (int, float)) and not isinstance(value, bool)
+    if default is None or type(value) is type(default):
+        return value
+    if isinstance(default, float) and number:
+        return float(value)
+    if isinstance(default, int) and not isinstance(default, bool) and number and float(value).is_integer():
+        return int(value)
+    raise DriverError(f"{name} must be a {type(default).__name__} like {default!r}; got {value!r}")
+
+
 def check_params(chapter: Chapter, params: dict) -> dict:
-    """Validate user parameters against a chapter's parameters cell.
-
-    Parameters
-    ----------
-    chapter : Chapter
-        Notebook chapter.
-    params : dict
-        User parameters.
-
-    Returns
-    -------
-    dict
-        The parameters, with integers given for float defaults turned into
-        floats.
-
-    Raises
-    ------
-    DriverError
-        If a name is not a parameter of the chapter (the message names it and
-        lists the valid names) or if ``results_dir`` is given, which the
-        driver sets itself.
-    """
+    """Validate user parameters (Track/Wheel fields are folded into ``overrides``); a refusal names the valid ones."""
+    import trackdeg as td
     defaults = parameter_defaults(chapter.path)
-    valid = sorted(defaults)
-    unknown = [name for name in params if name not in defaults]
-    if unknown:
-        raise DriverError(
-            f"unknown parameter{'s' if len(unknown) > 1 else ''} "
-            f"{', '.join(repr(u) for u in unknown)} for chapter {chapter.name}; "
-            f"valid parameters: {', '.join(valid)}"
-        )
     if RESULTS_PARAM in params:
-        raise DriverError(
-            f"{RESULTS_PARAM!r} is set by the driver; use --output DIR instead"
-        )
-    checked = {}
-    for name, value in params.items():
-        if (
-            isinstance(defaults[name], float)
-            and isinstance(value, int)
-            and not isinstance(value, bool)
-        ):
-            value = float(value)
-        checked[name] = value
+        raise DriverError(f"{RESULTS_PARAM!r} is set by the driver; give the output folder (OUT) instead")
+    fields = sorted(td.parameters_dict(td.NOMINAL_TRACK, td.NOMINAL_WHEEL)) if OVERRIDES_PARAM in defaults else []
+    unknown = [k for k in params if k not in defaults and k not in fields]
+    if unknown:
+        raise DriverError(f"unknown parameter(s) {', '.join(map(repr, unknown))} for chapter {chapter.name}; "
+                          f"valid parameters: {', '.join(sorted(set(defaults) - {RESULTS_PARAM}) + fields)}")
+    checked = {k: _coerce(k, v, defaults[k]) for k, v in params.items() if k in defaults}
+    folded = {k: v for k, v in params.items() if k not in defaults}
+    if folded or OVERRIDES_PARAM in checked:
+        given = checked.get(OVERRIDES_PARAM) or {}
+        if set(given) & set(folded):
+            raise DriverError(f"parameter(s) given twice (at top level and in {OVERRIDES_PARAM}): "
+                              f"{', '.join(sorted(set(given) & set(folded)))}")
+        overrides = {**defaults[OVERRIDES_PARAM], **given, **folded}
+        bad = sorted(set(overrides) - set(fields))
+        if bad:
+            raise DriverError(f"unknown track/wheel field(s) {', '.join(map(repr, bad))}; valid: {', '.join(fields)}")
+        nominal = td.parameters_dict(td.NOMINAL_TRACK, td.NOMINAL_WHEEL)
+        checked[OVERRIDES_PARAM] = {k: _coerce(k, v, float(nominal[k])) for k, v in overrides.items()}
+        try:
+            td.with_parameters(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, **checked[OVERRIDES_PARAM])
+        except (TypeError, ValueError) as exc:
+            raise DriverError(f"chapter {chapter.name}: {exc}") from exc
     return checked
 
 
-def stage_book(book_root: Path, staging: Path) -> Path:
-    """Copy the book sources into a staging folder.
-
-    Parameters
-    ----------
-    book_root : pathlib.Path
-        Folder holding ``_config.yml`` and ``_toc.yml``.
-    staging : pathlib.Path
-        Destination; emptied first.
-
-    Returns
-    -------
-    pathlib.Path
-        The staging folder.
-    """
-    if staging.exists():
-        shutil.rmtree(staging)
-    staging.mkdir(parents=True)
-    ignore = shutil.ignore_patterns("_build", ".ipynb_checkpoints", "__pycache__")
-    for name in ("_config.yml", "_toc.yml"):
-        if (book_root / name).is_file():
-            shutil.copy2(book_root / name, staging / name)
-    for name in ("book",):
-        if (book_root / name).is_dir():
-            shutil.copytree(book_root / name, staging / name, ignore=ignore)
-    config_path = book_root / "_config.yml"
-    config = yaml.safe_load(config_path.read_text()) if config_path.is_file() else {}
-    for bib in (config or {}).get("bibtex_bibfiles", []) or []:
-        src = book_root / bib
-        if src.is_file() and not (staging / bib).exists():
-            (staging / bib).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(src, staging / bib)
-    for chapter in read_toc(book_root / "_toc.yml"):
-        rel = chapter.path.relative_to(book_root)
-        if not (staging / rel).exists():
-            (staging / rel).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(chapter.path, staging / rel)
-    return staging
-
-
-def _kernel_dir() -> tempfile.TemporaryDirectory:
-    """Create a kernelspec ``python3`` that runs this interpreter.
-
-    Returns
-    -------
-    tempfile.TemporaryDirectory
-        Folder to prepend to ``JUPYTER_PATH``; it holds
-        ``kernels/python3/kernel.json``.
-    """
-    tmp = tempfile.TemporaryDirectory(prefix="trackdeg-kernel-")
-    spec_dir = Path(tmp.name) / "kernels" / KERNEL_NAME
-    spec_dir.mkdir(parents=True)
-    spec = {
-        "argv": [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"],
-        "display_name": "Python 3 (trackdeg)",
-        "language": "python",
-    }
-    (spec_dir / "kernel.json").write_text(json.dumps(spec))
-    return tmp
-
-
-def _hide_injected_cell(path: Path) -> None:
-    """Tag the cell papermill injected so the book does not show it.
-
-    Parameters
-    ----------
-    path : pathlib.Path
-        Executed notebook.
-    """
-    notebook = json.loads(path.read_text())
-    for cell in notebook.get("cells", []):
-        tags = cell.setdefault("metadata", {}).setdefault("tags", [])
-        if "injected-parameters" in tags and "remove-cell" not in tags:
-            tags.append("remove-cell")
-    path.write_text(json.dumps(notebook, indent=1, ensure_ascii=False) + "\n")
-
-
-def execute_chapter(
-    chapter: Chapter,
-    output_notebook: Path,
-    cwd: Path,
-    parameters: dict,
-    timeout: int | None = None,
-) -> float:
-    """Execute one notebook chapter with papermill.
-
-    Parameters
-    ----------
-    chapter : Chapter
-        Chapter to run; its source file is only read.
-    output_notebook : pathlib.Path
-        Where the executed notebook is written.
-    cwd : pathlib.Path
-        Working directory of the kernel.
-    parameters : dict
-        Parameters injected after the ``parameters`` cell.
-    timeout : int, optional
-        Per-cell timeout in seconds.
-
-    Returns
-    -------
-    float
-        Run time in seconds.
-
-    Raises
-    ------
-    DriverError
-        If a cell raises; the message names the chapter.
-    """
+def execute(chapter: Chapter, output: Path, cwd: Path, parameters: dict, svg: bool = False) -> float:
+    """Execute ``chapter`` into ``output`` (else ``<name>.failed.ipynb``) over IPC, not TCP; seconds."""
     import papermill
+    import traitlets
+    from jupyter_client.kernelspec import KernelSpecManager
+    from jupyter_client.manager import AsyncKernelManager
     from papermill.exceptions import PapermillExecutionError
+    tmp = tempfile.TemporaryDirectory(prefix="trackdeg-kernel-")  # IPC sockets and a fresh IPython profile
 
-    output_notebook.parent.mkdir(parents=True, exist_ok=True)
-    cwd.mkdir(parents=True, exist_ok=True)
-    kernels = _kernel_dir()
-    old_path = os.environ.get("JUPYTER_PATH")
-    os.environ["JUPYTER_PATH"] = os.pathsep.join(
-        p for p in (kernels.name, old_path) if p
-    )
+    class IPCKernelManager(AsyncKernelManager):
+        transport, ip = traitlets.Unicode("ipc"), traitlets.Unicode(os.path.join(tmp.name, "kernel"))
+
+    (Path(tmp.name) / "profile_default").mkdir()
+    (Path(tmp.name) / "profile_default/ipython_kernel_config.py").write_text(
+        f"c.InlineBackend.figure_formats = {({'png', 'svg'} if svg else {'png'})!r}\n")
+    kernel = KERNEL if KERNEL in KernelSpecManager().find_kernel_specs() else "python3"
+    output.parent.mkdir(parents=True, exist_ok=True)
+    partial, saved = output.with_suffix(".partial.ipynb"), os.environ.get("IPYTHONDIR")
+    os.environ["IPYTHONDIR"] = tmp.name
     start = time.perf_counter()
     try:
-        papermill.execute_notebook(
-            str(chapter.path),
-            str(output_notebook),
-            parameters=parameters,
-            kernel_name=KERNEL_NAME,
-            cwd=str(cwd),
-            progress_bar=False,
-            log_output=False,
-            execution_timeout=timeout,
-        )
+        papermill.execute_notebook(str(chapter.path), str(partial), parameters=parameters, kernel_name=kernel,
+                                   cwd=str(cwd), progress_bar=False, kernel_manager_class=IPCKernelManager)
     except PapermillExecutionError as exc:
-        raise DriverError(
-            f"chapter {chapter.name} failed: {exc.ename}: {exc.evalue} "
-            f"(cell {exc.exec_count}; executed notebook: {output_notebook})"
-        ) from exc
+        failed = output.with_name(f"{chapter.name}.failed.ipynb")
+        os.replace(partial, failed)
+        raise DriverError(f"chapter {chapter.name} failed: {exc.ename}: {exc.evalue} "
+                          f"(cell {exc.exec_count}; executed notebook: {failed})") from exc
     finally:
-        if old_path is None:
-            os.environ.pop("JUPYTER_PATH", None)
-        else:
-            os.environ["JUPYTER_PATH"] = old_path
-        kernels.cleanup()
+        os.environ.pop("IPYTHONDIR") if saved is None else os.environ.update(IPYTHONDIR=saved)
+        tmp.cleanup()
+    os.replace(partial, output)
     return time.perf_counter() - start
 
 
-def run(
-    toc: str | os.PathLike = ROOT / "_toc.yml",
-    only: str | None = None,
-    params_file: str | os.PathLike | None = None,
-    output: str | os.PathLike | None = None,
-    staging: str | os.PathLike | None = None,
-    results: str | os.PathLike | None = None,
-    timeout: int | None = None,
-    log=print,
-) -> dict[str, float]:
-    """Execute the notebook chapters of a book.
+def repository_url(root: Path = ROOT) -> str:
+    """The repository's public URL: ``REPOSITORY_URL``, else ``repository.url`` of _config.yml, else git's origin."""
+    config = yaml.safe_load((root / "_config.yml").read_text()) or {}
+    url = os.environ.get("REPOSITORY_URL") or (config.get("repository") or {}).get("url") or ""
+    if not url:
+        git = subprocess.run(["git", "-C", str(root), "remote", "get-url", "origin"], capture_output=True, text=True)
+        url = re.sub(r"^git@([^:]+):", r"https://\1/", git.stdout.strip()) if git.returncode == 0 else ""
+    return re.sub(r"\.git$", "", url) if url.startswith("https://") else ""
 
-    Parameters
-    ----------
-    toc : str or os.PathLike
-        Table of contents; its folder is the book root.
-    only : str, optional
-        Run just this chapter.
-    params_file : str or os.PathLike, optional
-        YAML mapping of parameters injected into every selected chapter.
-    output : str or os.PathLike, optional
-        Folder for a user run: executed notebooks and results go there and
-        ``results_dir`` points to it.
-    staging : str or os.PathLike, optional
-        Staging copy of the book for the reference run; defaults to
-        ``<root>/_build/executed``.
-    results : str or os.PathLike, optional
-        Reference results folder; defaults to ``<root>/results``.
-    timeout : int, optional
-        Per-cell timeout in seconds.
-    log : callable
-        Receives progress messages.
 
-    Returns
-    -------
-    dict
-        Chapter name to run time in seconds.
+def set_repository(url: str, root: Path = ROOT) -> None:
+    """Write the repository URL into _config.yml and into the install cell of every notebook of the book."""
+    config = root / "_config.yml"
+    config.write_text(re.sub(r"(?m)^(repository:\n  url: ).*$", rf"\g<1>{json.dumps(url)}", config.read_text()))
+    for path in sorted((root / "book").glob("*.ipynb")):
+        path.write_text(re.sub(r'(_repository = )\\"[^"\\]*\\"', rf'\1\\"{url}\\"', path.read_text()))
 
-    Raises
-    ------
-    DriverError
-        On unknown parameters (before anything runs) or a failing cell.
-    """
-    toc = Path(toc).resolve()
-    book_root = toc.parent
-    chapters = notebook_chapters(toc, only)
-    user_params = load_params(params_file)
-    checked = {c.name: check_params(c, user_params) for c in chapters}
 
-    if output is not None:
-        out_dir = Path(output).resolve()
-        out_dir.mkdir(parents=True, exist_ok=True)
-        jobs = [(c, out_dir / c.path.name, out_dir, out_dir) for c in chapters]
-    else:
-        stage = Path(staging or book_root / "_build" / "executed").resolve()
-        results_dir = Path(results or book_root / "results").resolve()
-        if only is None or not stage.exists():
-            stage_book(book_root, stage)
-        results_dir.mkdir(parents=True, exist_ok=True)
-        jobs = []
-        for c in chapters:
-            rel = c.path.relative_to(book_root)
-            jobs.append((c, stage / rel, (stage / rel).parent, results_dir))
+def stage(root: Path = ROOT, staging: Path = STAGE) -> None:
+    """Copy the book's configuration (with the repository URL) and non-notebook pages into ``staging``."""
+    pages = [p.relative_to(root) for p in (root / "book").rglob("*")
+             if p.is_file() and p.suffix != ".ipynb" and ".ipynb_checkpoints" not in p.parts]
+    for name in [Path("_toc.yml"), *pages]:
+        (staging / name).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(root / name, staging / name)
+    config = yaml.safe_load((root / "_config.yml").read_text())
+    config.setdefault("repository", {})["url"] = repository_url(root)
+    (staging / "_config.yml").write_text(yaml.safe_dump(config, sort_keys=False))
 
-    times: dict[str, float] = {}
-    for chapter, out_nb, cwd, results_dir in jobs:
-        params = dict(checked[chapter.name], **{RESULTS_PARAM: str(results_dir)})
-        log(f"chapter {chapter.name}: running")
-        times[chapter.name] = execute_chapter(chapter, out_nb, cwd, params, timeout)
-        if output is None:
-            _hide_injected_cell(out_nb)
-        log(f"chapter {chapter.name}: ok in {times[chapter.name]:.1f} s -> {out_nb}")
-    if times:
-        log(f"{len(times)} chapter(s) in {sum(times.values()):.1f} s")
-    return times
+
+def run(name: str, toc: Path = TOC, staging: Path = STAGE, results: Path = RESULTS, log=print) -> float:
+    """Execute one chapter of the book into the staging folder, its results into ``results``; seconds."""
+    chapter = find_chapter(name, toc)
+    executed = staging / chapter.path.relative_to(Path(toc).parent)
+    log(f"chapter {chapter.name}: running")
+    results.mkdir(parents=True, exist_ok=True)
+    seconds = execute(chapter, executed, executed.parent, {RESULTS_PARAM: str(results.resolve())})
+    log(f"chapter {chapter.name}: ok in {seconds:.1f} s -> {executed}")
+    return seconds
+
+
+def check_output(out: Path, root: Path = ROOT) -> Path:
+    """Refuse an output folder that is, holds or lies in a source or results folder of the project."""
+    out = out.resolve()
+    for name in PROTECTED:
+        folder = (root / name).resolve()
+        if out == folder or folder in out.parents or out in folder.parents:
+            raise DriverError(f"output folder {out} is or contains the project's {name}/ folder; "
+                              f"choose another one (default runs/<chapter>)")
+    if out.exists() and not out.is_dir():
+        raise DriverError(f"output {out} exists and is not a folder")
+    return out
+
+
+def save_figures(notebook: Path, folder: Path, stem: str) -> None:
+    """Write every figure output of an executed notebook as ``<stem>-figNN.png`` and ``.svg``."""
+    folder.mkdir(parents=True, exist_ok=True)
+    outputs = [o for c in json.loads(notebook.read_text(encoding="utf-8"))["cells"] for o in c.get("outputs", [])]
+    figures = [o["data"] for o in outputs if {"image/png", "image/svg+xml"} & set(o.get("data", {}))]
+    for count, data in enumerate(figures, 1):
+        for mime, suffix in (("image/png", "png"), ("image/svg+xml", "svg")):
+            text = data.get(mime, "") if isinstance(data.get(mime, ""), str) else "".join(data[mime])
+            if text:
+                path = folder / f"{stem}-fig{count:02d}.{suffix}"
+                path.write_bytes(base64.b64decode(text) if suffix == "png" else text.encode())
+
+
+def render(notebook: Path, folder: Path, root: Path = ROOT, log=print) -> Path:
+    """Build an HTML page of an executed notebook into ``folder``: a one-chapter book with the book's _config.yml."""
+    log(f"chapter {notebook.stem}: rendering the page")
+    with tempfile.TemporaryDirectory(prefix="trackdeg-page-") as tmp:
+        shutil.copy2(root / "_config.yml", Path(tmp) / "_config.yml")
+        shutil.copy2(notebook, Path(tmp) / notebook.name)
+        (Path(tmp) / "_toc.yml").write_text(f"format: jb-book\nroot: {notebook.stem}\n")
+        proc = subprocess.run([str(Path(sys.executable).with_name("jupyter-book")), "build", tmp, "--builder",
+                               "html", "--quiet"], capture_output=True, text=True)
+        if proc.returncode != 0 or not (Path(tmp) / "_build/html" / f"{notebook.stem}.html").is_file():
+            raise DriverError(f"rendering {notebook.name} failed:\n{proc.stdout[-3000:]}{proc.stderr[-3000:]}")
+        shutil.rmtree(folder, ignore_errors=True)
+        shutil.copytree(Path(tmp) / "_build" / "html", folder)
+    return folder / f"{notebook.stem}.html"
+
+
+def rerun(name: str, params_file=None, output=None, toc: Path = TOC, html=True, log=print) -> Path:
+    """Rerun a chapter with the user's parameters into ``output`` (default ``runs/<name>``): all or nothing."""
+    chapter = find_chapter(name, toc)
+    params = check_params(chapter, load_params(params_file))
+    out = check_output(Path(output) if output else ROOT / "runs" / chapter.name)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix=f".{out.name}-", dir=out.parent) as tmp:
+        executed = Path(tmp) / f"{chapter.name}.ipynb"
+        log(f"chapter {chapter.name}: running with {params or 'its defaults'}")
+        try:
+            seconds = execute(chapter, executed, Path(tmp), {**params, RESULTS_PARAM: tmp}, svg=True)
+        except DriverError:
+            out.mkdir(exist_ok=True)
+            shutil.move(executed.with_name(f"{chapter.name}.failed.ipynb"), out / f"{chapter.name}.failed.ipynb")
+            raise
+        log(f"chapter {chapter.name}: ok in {seconds:.1f} s")
+        save_figures(executed, Path(tmp) / "figures", chapter.name)
+        if html:
+            render(executed, Path(tmp) / "html", log=log)
+        out.mkdir(exist_ok=True)
+        for item in Path(tmp).iterdir():
+            if (out / item.name).is_dir():
+                shutil.rmtree(out / item.name)
+            os.replace(item, out / item.name)
+        (out / f"{chapter.name}.failed.ipynb").unlink(missing_ok=True)
+    log(f"chapter {chapter.name}: results in {out}" + (f"; open {out / 'html' / chapter.name}.html" if html else ""))
+    return out
+
+
+def rules(toc: Path = TOC) -> str:
+    """Make rules: the chapters, their executed notebooks, and a chapter's dependence on those it reads."""
+    chapters = read_toc(toc)
+    target = {c.name: f"$(STAGE)/{c.docname}.ipynb" for c in chapters}
+    needs = {c.name: reads(c, chapters) for c in chapters}
+    lines = [f"EXECUTED := {' '.join(target.values())}"]
+    lines += [f"{target[name]}: {' '.join(target[r.name] for r in read)}" for name, read in needs.items() if read]
+    return "\n".join(lines) + "\n"
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Command-line entry point.
-
-    Parameters
-    ----------
-    argv : list of str, optional
-        Arguments; defaults to ``sys.argv[1:]``.
-
-    Returns
-    -------
-    int
-        Exit status: 0 on success, 1 on a driver error, 2 on bad usage.
-    """
-    parser = argparse.ArgumentParser(
-        prog="chapters.py", description="Execute the book's notebook chapters."
-    )
-    parser.add_argument(
-        "--toc", default=str(ROOT / "_toc.yml"), help="table of contents (_toc.yml)"
-    )
-    sub = parser.add_subparsers(dest="command", required=True)
-    sub.add_parser("list", help="list notebook chapters and their parameters")
-    run_p = sub.add_parser("run", help="execute chapters with papermill")
-    run_p.add_argument("--only", metavar="NAME", help="run only this chapter")
-    run_p.add_argument(
-        "--params", metavar="FILE.yaml", help="YAML mapping of chapter parameters"
-    )
-    run_p.add_argument(
-        "--output",
-        metavar="DIR",
-        help="write the executed notebook and results here instead of the book",
-    )
-    run_p.add_argument("--staging", metavar="DIR", help=argparse.SUPPRESS)
-    run_p.add_argument("--results", metavar="DIR", help=argparse.SUPPRESS)
-    run_p.add_argument(
-        "--timeout", type=int, default=None, help="per-cell timeout in seconds"
-    )
+    """Command-line entry point; exit status 0 on success, 1 on a refused or failed run."""
+    env, log = os.environ.get, lambda msg: print(msg, flush=True)
+    parser = argparse.ArgumentParser(prog="chapters.py", description="Execute and rerun the book's chapters.")
+    parser.add_argument("command", choices=["rules", "stage", "run", "rerun", "set-repository"])
+    parser.add_argument("name", nargs="?", default=env("CHAPTER_NAME"), help="chapter, or the URL of set-repository")
+    parser.add_argument("--toc", type=Path, default=TOC, help="table of contents (_toc.yml)")
+    parser.add_argument("--params", metavar="FILE.yaml", default=env("CHAPTER_PARAMS") or None)
+    parser.add_argument("--output", metavar="DIR", default=env("CHAPTER_OUT") or None, help="folder of a rerun")
+    parser.add_argument("--no-html", action="store_true", help="rerun without rendering the page")
     args = parser.parse_args(argv)
     try:
-        if args.command == "list":
-            for chapter in notebook_chapters(args.toc):
-                names = ", ".join(sorted(parameter_defaults(chapter.path)))
-                print(f"{chapter.name}: {names}")
-            return 0
-        run(
-            toc=args.toc,
-            only=args.only,
-            params_file=args.params,
-            output=args.output,
-            staging=args.staging,
-            results=args.results,
-            timeout=args.timeout,
-            log=lambda msg: print(msg, flush=True),
-        )
+        if args.command == "rules":
+            print(rules(args.toc), end="")
+        elif args.command == "stage":
+            stage(args.toc.parent)
+        elif not args.name:
+            raise DriverError(f"usage: make chapter NAME=<chapter> [PARAMS=params.yaml] [OUT=dir]; "
+                              f"chapters: {', '.join(c.name for c in read_toc(args.toc))}")
+        elif args.command == "set-repository":
+            set_repository(args.name, args.toc.parent)
+        elif args.command == "run":
+            run(args.name, args.toc, log=log)
+        else:
+            rerun(args.name, args.params, args.output, args.toc, html=not args.no_html, log=log)
     except DriverError as exc:
         print(exc, file=sys.stderr)
         return 1
