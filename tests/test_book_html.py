@@ -245,6 +245,9 @@ def test_chromium_loads_notebook_figures(rendered):
             continue
         srcs = re.findall(r"<img\b[^>]*\bsrc=\"([^\"]+)\"", page["dom"])
         srcs = [s for s in srcs if not s.startswith("data:") or len(s) > 100]
+        if not srcs and 'class="td-plot"' in page["dom"]:  # the explorer draws inline SVG
+            assert "<path" in page["dom"], f"{docname}: the explorer drew nothing"
+            continue
         assert srcs, f"{docname}: no <img> on a notebook chapter"
         loaded = {path for path, code in page["requests"] if code == 200}
         page_url = page["url"]

@@ -303,3 +303,22 @@ def test_reserved_part_dimension_is_refused(tmp_path):
     ds = ds.assign_coords(part=("part", ["a", "b"], {"units": "1", "long_name": "p"}))
     with pytest.raises(ValueError, match="reserved"):
         tio.save_results(ds, tmp_path / "bad.nc")
+
+
+def test_live_explorer_runs_against_the_model(driver, root, tmp_path):
+    chapter = driver.Chapter("explorer_live", "book/explorer_live", root / "book" / "explorer_live.ipynb")
+    driver.execute(chapter, tmp_path / "live.ipynb", tmp_path, {"speed_step_kmh": 40.0})
+    outputs = [o for c in json.loads((tmp_path / "live.ipynb").read_text())["cells"] for o in c.get("outputs", [])]
+    assert any("application/vnd.jupyter.widget-view+json" in o.get("data", {}) for o in outputs), "no widgets"
+    assert not any(o.get("output_type") == "error" for o in outputs)
+
+
+def test_project_kernel_and_lab_are_installed(root):
+    """`make` installs the project's kernel into .venv (what `make lab` and the driver use) and JupyterLab."""
+    from jupyter_client.kernelspec import KernelSpecManager
+
+    spec = KernelSpecManager().get_kernel_spec("trackdeg")
+    assert Path(spec.argv[0]).absolute().parent == Path(sys.executable).absolute().parent
+    lab = subprocess.run([str(Path(sys.executable).with_name("jupyter-lab")), "--version"],
+                         capture_output=True, text=True, timeout=120)
+    assert lab.returncode == 0, lab.stderr

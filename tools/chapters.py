@@ -68,7 +68,6 @@ def reads(chapter: Chapter, chapters: list[Chapter]) -> list[Chapter]:
 
 
 def _literal(text: str):
-    """The value of a literal default of a parameters cell; ``None`` for an expression."""
     try:
         return ast.literal_eval(text)
     except (ValueError, SyntaxError):
@@ -291,6 +290,7 @@ def rerun(name: str, params_file=None, output=None, toc: Path = TOC, html=True, 
             shutil.move(executed.with_name(f"{chapter.name}.failed.ipynb"), out / f"{chapter.name}.failed.ipynb")
             raise
         log(f"chapter {chapter.name}: ok in {seconds:.1f} s")
+        executed.write_text(executed.read_text().replace(json.dumps(tmp)[1:-1], json.dumps(str(out))[1:-1]))
         save_figures(executed, Path(tmp) / "figures", chapter.name)
         if html:
             render(executed, Path(tmp) / "html", log=log)

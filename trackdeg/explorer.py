@@ -15,10 +15,7 @@ import json
 import numpy as np
 import xarray as xr
 
-from .design_space import sweep
-from .moving import DEFAULT_NUMERICS, Numerics
-from .parameters import NOMINAL_TRACK, NOMINAL_WHEEL, Track, Wheel, with_parameters
-from .receptance import first_resonance
+from . import DEFAULT_NUMERICS, NOMINAL_TRACK, NOMINAL_WHEEL, Numerics, Track, Wheel, first_resonance, sweep, with_parameters
 
 EXPLORER_LEVELS = {
     "ballast_stiffness": (30e6, 50e6, 100e6, 200e6),
