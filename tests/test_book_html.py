@@ -91,7 +91,11 @@ def _css_external(css: str) -> list[str]:
 
 
 def _toc_pages(driver) -> list[tuple[str, bool]]:
-    return [(c.docname, c.is_notebook) for c in driver.read_toc(ROOT / "_toc.yml")]
+    """Every page of the table of contents (as Sphinx reads it) and whether it is a notebook chapter."""
+    from sphinx_external_toc.parsing import parse_toc_yaml
+
+    notebooks = {c.docname for c in driver.read_toc(ROOT / "_toc.yml")}
+    return [(doc, doc in notebooks) for doc in parse_toc_yaml(ROOT / "_toc.yml")]
 
 
 @pytest.fixture(scope="module")
