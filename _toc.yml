@@ -5,8 +5,9 @@ chapters:
   - file: book/energy
   - file: book/stiffness
   - file: book/parametric
-  - file: book/verification
-  - file: book/beyond_linear
   - file: book/sensitivity
+  - file: book/explorer
+  - file: book/beyond_linear
+  - file: book/verification
   - file: book/notes
   - file: book/api
