@@ -46,6 +46,10 @@ sphinx:
     nb_merge_streams: true
     nb_render_markdown_format: myst
     html_show_copyright: false
+    html_static_path:
+      - book/_static
+    html_css_files:
+      - reading.css
     html_theme_options:
       use_download_button: true
       use_fullscreen_button: true

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from trackdeg import claims
+from trackdeg.paper import claims, measures, tables
 
 SPEEDS_KMH = np.arange(0.0, 301.0, 10.0)
 LEVELS = ["lower", "nominal", "upper"]
@@ -39,7 +39,7 @@ def _oat(factors: dict, values: dict | None = None) -> xr.Dataset:
 
 def test_at_speeds_is_exact_on_grid_points_and_linear_between():
     da = xr.DataArray(SPEEDS_KMH / 3.6 * 2.0, dims="speed", coords=_speed_coords())
-    out = claims.at_speeds(da, [80.0, 85.0, 300.0])
+    out = measures.at_speeds(da, [80.0, 85.0, 300.0])
     np.testing.assert_allclose(out.values, 2.0 * np.array([80.0, 85.0, 300.0]) / 3.6)
     np.testing.assert_array_equal(out.speed_kmh.values, [80.0, 85.0, 300.0])
 
@@ -47,12 +47,12 @@ def test_at_speeds_is_exact_on_grid_points_and_linear_between():
 def test_at_speeds_refuses_to_extrapolate():
     da = xr.DataArray(SPEEDS_KMH, dims="speed", coords=_speed_coords())
     with pytest.raises(ValueError, match="outside the computed range"):
-        claims.at_speeds(da, [310.0])
+        measures.at_speeds(da, [310.0])
 
 
 def test_table2_min_max_delta_over_levels_with_levels_named():
     ds = _oat({"a": (1.0, 2.0, 4.0), "b": (3.0, 1.0, 2.0)})
-    t = claims.table2(ds, speeds_kmh=(90.0,), scale=10.0)
+    t = tables.table2(ds, speeds_kmh=(90.0,), scale=10.0)
     v = 90.0 / 3.6
     np.testing.assert_allclose(t["minimum"].sel(parameter="a").values, [10 * 1.0 * v])
     np.testing.assert_allclose(t["maximum"].sel(parameter="a").values, [10 * 4.0 * v])
@@ -64,7 +64,7 @@ def test_table2_min_max_delta_over_levels_with_levels_named():
 
 def test_table2_frame_has_paper_layout_and_order():
     ds = _oat({"pad_stiffness": (1.0, 2.0, 2.0), "ballast_stiffness": (5.0, 2.0, 1.0)})
-    frame = claims.table2_frame(claims.table2(ds, speeds_kmh=(80.0, 140.0)))
+    frame = tables.table2_frame(tables.table2(ds, speeds_kmh=(80.0, 140.0)))
     assert list(frame.index) == ["80 km/h", "140 km/h"]
     assert list(frame.columns) == [("k_b", "min"), ("k_b", "max"), ("k_b", "Δ"),
                                    ("k_p", "min"), ("k_p", "max"), ("k_p", "Δ")]
@@ -73,13 +73,13 @@ def test_table2_frame_has_paper_layout_and_order():
 
 def test_efficiency_ratio_is_ratio_of_spreads():
     ds = _oat({"ballast_stiffness": (1.0, 2.0, 7.0), "pad_stiffness": (1.0, 3.0, 3.0)})
-    delta = claims.level_delta(ds)
-    assert claims.efficiency_ratio(delta, "ballast_stiffness", "pad_stiffness", 250.0) == pytest.approx(3.0)
+    delta = measures.level_delta(ds)
+    assert measures.efficiency_ratio(delta, "ballast_stiffness", "pad_stiffness", 250.0) == pytest.approx(3.0)
 
 
 def test_ranking_puts_largest_spread_first_at_every_speed():
     ds = _oat({"small": (1.0, 1.1, 1.2), "large": (1.0, 2.0, 5.0), "mid": (1.0, 1.5, 2.0)})
-    ranks = claims.ranking(claims.level_delta(ds).isel(speed=slice(1, None)))
+    ranks = measures.ranking(measures.level_delta(ds).isel(speed=slice(1, None)))
     assert (ranks.sel(parameter="large") == 1).all()
     assert (ranks.sel(parameter="mid") == 2).all()
     assert (ranks.sel(parameter="small") == 3).all()
@@ -87,26 +87,26 @@ def test_ranking_puts_largest_spread_first_at_every_speed():
 
 def test_ranked_frame_lists_names_in_order_of_effect():
     ds = _oat({"pad_stiffness": (1.0, 2.0, 2.0), "ballast_stiffness": (1.0, 2.0, 9.0)})
-    frame = claims.ranked_frame(claims.level_delta(ds), speeds_kmh=(100.0,))
+    frame = tables.ranked_frame(measures.level_delta(ds), speeds_kmh=(100.0,))
     assert frame["100 km/h"].iloc[0].startswith("k_b")
     assert frame["100 km/h"].iloc[1].startswith("k_p")
 
 
 def test_band_mean_of_linear_function_is_value_at_band_centre():
     da = xr.DataArray(3.0 * SPEEDS_KMH / 3.6, dims="speed", coords=_speed_coords())
-    assert float(claims.band_mean(da, (85.0, 145.0))) == pytest.approx(3.0 * 115.0 / 3.6)
+    assert float(measures.band_mean(da, (85.0, 145.0))) == pytest.approx(3.0 * 115.0 / 3.6)
 
 
 def test_band_ratio_of_linear_function():
     da = xr.DataArray(SPEEDS_KMH / 3.6, dims="speed", coords=_speed_coords())
-    assert float(claims.band_ratio(da, (250.0, 300.0), (80.0, 140.0))) == pytest.approx(275.0 / 110.0)
+    assert float(measures.band_ratio(da, (250.0, 300.0), (80.0, 140.0))) == pytest.approx(275.0 / 110.0)
 
 
 def test_value_ratio_selects_numerator_and_denominator():
     k = np.array([25e6, 100e6, 205e6])
     da = xr.DataArray(np.outer(1 / k, SPEEDS_KMH + 1.0), dims=("ballast_stiffness", "speed"),
                       coords={"ballast_stiffness": k, **_speed_coords()})
-    ratio = claims.value_ratio(da, "ballast_stiffness", 25e6, 205e6)
+    ratio = measures.value_ratio(da, "ballast_stiffness", 25e6, 205e6)
     np.testing.assert_allclose(ratio.values, 205 / 25)
 
 
@@ -114,30 +114,30 @@ def test_peak_speeds_finds_parabola_vertex_between_grid_points_highest_first():
     x = np.linspace(0.0, 10.0, 41)
     y = np.where(x < 5, 1 - (x - 2.13) ** 2, 3 - (x - 7.41) ** 2)
     da = xr.DataArray(y, dims="speed", coords={"speed": x})
-    pos, hgt = claims.peak_speeds(da)
+    pos, hgt = measures.peak_speeds(da)
     np.testing.assert_allclose(pos, [7.41, 2.13], atol=1e-9)
     np.testing.assert_allclose(hgt, [3.0, 1.0], atol=1e-9)
 
 
 def test_peak_speeds_of_monotonic_curve_is_empty():
     da = xr.DataArray(np.arange(5.0), dims="speed", coords={"speed": np.arange(5.0)})
-    assert claims.peak_speeds(da)[0].size == 0
+    assert measures.peak_speeds(da)[0].size == 0
 
 
 def test_trend_follows_parameter_values_not_level_names():
     # values decrease from lower to upper: E increasing with level means decreasing with value
     ds = _oat({"p": (1.0, 2.0, 3.0), "q": (1.0, 2.0, 2.0)},
               values={"p": (3.0, 2.0, 1.0), "q": (1.0, 5.0, 5.0)})
-    assert (claims.trend(ds, "p").isel(speed=slice(1, None)) == -1).all()
-    assert (claims.trend(ds, "q").isel(speed=slice(1, None)) == 1).all()
-    assert claims.trend(ds, "p").isel(speed=0) == 0
+    assert (measures.trend(ds, "p").isel(speed=slice(1, None)) == -1).all()
+    assert (measures.trend(ds, "q").isel(speed=slice(1, None)) == 1).all()
+    assert measures.trend(ds, "p").isel(speed=0) == 0
 
 
 def test_relative_effect_and_spread():
     ds = _oat({"ballast_stiffness": (1.0, 2.0, 5.0), "m": (1.9, 2.0, 2.3)})
-    delta = claims.level_delta(ds).isel(speed=slice(1, None))
-    np.testing.assert_allclose(claims.relative_effect(delta).sel(parameter="m"), 0.1)
-    spread = claims.relative_spread(ds)
+    delta = measures.level_delta(ds).isel(speed=slice(1, None))
+    np.testing.assert_allclose(measures.relative_effect(delta).sel(parameter="m"), 0.1)
+    spread = measures.relative_spread(ds)
     np.testing.assert_allclose(spread.sel(parameter="m").isel(speed=slice(1, None)), 0.2)
     assert np.isnan(spread.sel(parameter="m").isel(speed=0))
 
@@ -148,12 +148,121 @@ def test_optimum_and_stiffening_penalty_on_grid_with_interior_minimum():
     data = np.array([[4.0, 3.0, 2.0, 1.0], [3.0, 1.0, 2.0, 5.0]]).T
     da = xr.DataArray(data, dims=("ballast_stiffness", "speed"),
                       coords={"ballast_stiffness": k, "speed": [10.0, 20.0]})
-    np.testing.assert_array_equal(claims.optimum(da).values, [4.0, 2.0])
-    np.testing.assert_array_equal(claims.stiffening_penalised(da).values, [False, True])
+    np.testing.assert_array_equal(measures.optimum(da).values, [4.0, 2.0])
+    np.testing.assert_array_equal(measures.stiffening_penalised(da).values, [False, True])
 
 
 @pytest.mark.parametrize("value,low,high,expected", [
     (2.9, 2.9, None, "agrees"), (3.1, 2.9, None, "agrees"), (3.3, 2.9, None, "differs"),
     (7.5, 7.0, 8.0, "agrees"), (10.1, 7.0, 8.0, "differs"), (1.85, 2.0, 3.0, "agrees")])
-def test_verdict_uses_relative_slack_on_both_ends(value, low, high, expected):
-    assert claims.verdict(value, low, high) == expected
+def test_assess_within_uses_relative_slack_on_both_ends(value, low, high, expected):
+    claim = claims.Claim("x", "Sec 0", "q", "p", "within", low, high)
+    assert claims.assess(claim, value, rel_tol=0.1) == expected
+
+
+def test_assess_every_value_of_an_array_must_pass_and_empty_or_nan_is_inconclusive():
+    claim = claims.Claim("x", "Sec 0", "q", "p", "within", 2.0, 3.0)
+    assert claims.assess(claim, [2.1, 2.9]) == "agrees"
+    assert claims.assess(claim, [2.1, 3.9]) == "differs"
+    assert claims.assess(claim, []) == "inconclusive"
+    assert claims.assess(claim, [2.5, np.nan]) == "inconclusive"
+
+
+def test_assess_overlap_below_at_least_holds():
+    assert claims.assess(claims.Claim("x", "", "", "", "overlaps", 7.0, 8.0), [2.0, 7.5]) == "agrees"
+    assert claims.assess(claims.Claim("x", "", "", "", "overlaps", 7.0, 8.0), [2.0, 5.0]) == "differs"
+    assert claims.assess(claims.Claim("x", "", "", "", "below", 0.1), [0.05, 0.09]) == "agrees"
+    assert claims.assess(claims.Claim("x", "", "", "", "below", 0.1), 0.1) == "differs"
+    assert claims.assess(claims.Claim("x", "", "", "", "at_least", 1.0), 1.0) == "agrees"
+    assert claims.assess(claims.Claim("x", "", "", "", "holds"), False) == "differs"
+
+
+def test_assess_with_uncertainty_straddling_the_threshold_is_inconclusive():
+    claim = claims.Claim("x", "", "", "", "below", 0.05)
+    assert claims.assess(claim, 0.04, uncertainty=0.02) == "inconclusive"
+    assert claims.assess(claim, 0.01, uncertainty=0.02) == "agrees"
+    assert claims.assess(claim, 0.2, uncertainty=0.05) == "differs"
+
+
+def test_claim_rejects_unknown_test():
+    with pytest.raises(ValueError, match="test must be one of"):
+        claims.Claim("x", "", "", "", "roughly")
+
+
+@pytest.mark.parametrize("values,word", [
+    ([1.157, 1.197, 1.182, 1.192], "varies"), ([1, 2, 3], "growing"), ([3, 2, 2], "falling"),
+    ([1, 3, 2], "peaks at 1"), ([2, 1, 3], "dips at 1"), ([2, 2, 2], "constant")])
+def test_trend_word_is_computed_from_the_values(values, word):
+    assert claims.trend_word(values) == word
+
+
+def test_trend_word_names_the_position_of_the_peak():
+    assert claims.trend_word([1, 4, 2, 1], positions=[80, 140, 250, 300], unit="km/h") == "peaks at 140 km/h"
+
+
+def test_share_word_span_listing_and_except_phrase():
+    assert claims.share_word([True, True]) == "always"
+    assert claims.share_word([False, False]) == "never"
+    assert claims.share_word([True, False]) == "not always"
+    assert claims.span(85.2, 84.9) == "85"
+    assert claims.span(80.0, 90.0) == "80–90"
+    with pytest.raises(ValueError):
+        claims.span(float("nan"), 1.0)
+    assert claims.listing([]) == "none"
+    assert claims.listing([150, 155, 160]) == "150, 155 and 160"
+    assert claims.except_phrase([]) == "at every speed of the grid"
+    assert claims.except_phrase([150.0]) == "except at 150 km/h"
+
+
+def test_summary_counts_verdicts_and_names_rows():
+    assert claims.summary(["agrees", "agrees"]) == "all 2 agree"
+    assert claims.summary(["agrees", "differs", "inconclusive"]) == "1 of 3 agree; row 2: differs; row 3: inconclusive"
+
+
+def _synthetic_study(kb_factor_300=7.5):
+    """A one-at-a-time study, speed sweeps and grid built by hand with known claim values."""
+    kmh = np.arange(0.0, 301.0, 5.0)
+    v = kmh / 3.6
+    names = ["ballast_stiffness", "pad_stiffness", "sleeper_spacing", "rail_profile",
+             "wheel_mass", "sleeper_mass", "pad_damping"]
+    base = 1e-5 * (1 + v / 20)
+    spread = {"ballast_stiffness": (kb_factor_300, 1.0, 1.0), "pad_stiffness": (0.6, 1.0, 1.0),
+              "sleeper_spacing": (0.8, 1.0, 1.2), "rail_profile": (1.0, 1.0, 0.8),
+              "wheel_mass": (0.99, 1.0, 1.01), "sleeper_mass": (0.995, 1.0, 1.005),
+              "pad_damping": (1.0, 1.0, 0.999)}
+    data = np.array([[base * f for f in spread[n]] for n in names])
+    data[0, 2] = base / (1 + 0.0 * v)  # the stiff level: the nominal curve divided by the factor below
+    data[0, 0] = base * kb_factor_300
+    values = {"ballast_stiffness": (30e6, 50e6, 200e6), "pad_stiffness": (30e6, 1000e6, 1000e6),
+              "sleeper_spacing": (0.5, 0.6, 0.7), "rail_profile": (4.25e6, 4.25e6, 6.11e6),
+              "wheel_mass": (600, 900, 1200), "sleeper_mass": (50, 142.5, 202), "pad_damping": (20e3, 30e3, 1970e3)}
+    coords = _speed_coords(kmh)
+    oat = xr.Dataset({"energy_per_unit_damping": (("parameter", "level", "speed"), data),
+                      "value": (("parameter", "level"), np.array([values[n] for n in names], float))},
+                     coords={**coords, "parameter": names, "level": LEVELS})
+    timo = xr.DataArray(base * 1.2, dims="speed", coords=coords)
+    euler = xr.DataArray(base, dims="speed", coords=coords)
+    kb = np.array([25e6, 105e6, 205e6])
+    grid = xr.DataArray(np.array([base * 8, base * 2, base]), dims=("ballast_stiffness", "speed"),
+                        coords={"ballast_stiffness": kb, **coords})
+    return oat, timo, euler, grid
+
+
+def test_evaluate_and_table_on_a_synthetic_study_with_known_answers():
+    oat, timo, euler, grid = _synthetic_study(7.5)
+    values = claims.evaluate(oat, timo, euler, grid)
+    assert values["factor_300"] == pytest.approx(7.5)
+    assert values["factor_300_grid"] == pytest.approx(8.0)
+    assert values["ballast_first"] == pytest.approx(1.0)
+    assert values["monotonic_trends"] is True
+    np.testing.assert_allclose(values["euler_under"], 1.2)
+    assert values["euler_gap_grows"] is True
+    assert np.isnan(values["main_peak"])  # no interior peak in this smooth study
+    t = claims.table(values)
+    assert t.loc["factor_300", "verdict"] == "agrees"
+    assert t.loc["factor_300_abstract", "verdict"] == "agrees"  # 7.5 within 7 +- 10 %
+    assert t.loc["main_peak", "verdict"] == "inconclusive"
+    assert t.loc["negligible_wheel_mass", "verdict"] == "agrees"
+    assert t.loc["stiffening_band", "verdict"] == "inconclusive"  # no stiffening penalty anywhere
+    t_far = claims.table(claims.evaluate(*_synthetic_study(20.0)))
+    assert t_far.loc["factor_300", "verdict"] == "differs"

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import trackdeg as td
-from trackdeg import studies
+from trackdeg.paper import measures, studies
 
 TRACK, WHEEL = td.NOMINAL_TRACK, td.NOMINAL_WHEEL
 
@@ -74,7 +74,7 @@ def test_boef_stiffness_formula():
 def test_peak_speed_and_level_effects():
     speeds = np.array([60.0, 100.0, 200.0]) / 3.6
     ds = td.one_at_a_time(TRACK, WHEEL, speeds, table={"wheel_mass": (600.0, 900.0, 1200.0)})
-    peaks = studies.peak_speed(ds, "energy_per_unit_damping")
+    peaks = measures.peak_speed(ds["energy_per_unit_damping"])
     assert set(peaks.dims) == {"parameter", "level"}
     assert peaks.attrs["units"] == "m s-1"
     eff = studies.level_effects(ds, ["energy_per_unit_damping"], [100 / 3.6])

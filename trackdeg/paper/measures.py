@@ -1,14 +1,12 @@
-"""Table 2, rankings and the quantitative claims of Sections 3.2 and 4.
+"""Measures on the labelled study Datasets: select, interpolate, compare, rank.
 
-Small pure functions of the labelled Datasets returned by
-:func:`trackdeg.one_at_a_time`, :func:`trackdeg.parameter_grid` and
-:func:`trackdeg.speed_sweep` (Sadri & Steenbergen 2018). They know nothing of
-the physics: they select, interpolate, compare and rank. Datasets carry the
-speed in m/s along the dimension ``speed``; arguments that the paper quotes in
-km/h (80, 140, 250 km/h, speed bands) are named ``*_kmh`` and converted with
-``/ 3.6``. Everything returned is SI (speeds in m/s) unless the name says
-``_kmh``; the dissipation indicator E_b/c_b is in m^2/s, and Table 2 scales it
-by 10^4 as the paper does.
+Small pure functions of the Datasets returned by :func:`trackdeg.one_at_a_time`,
+:func:`trackdeg.parameter_grid` and :func:`trackdeg.speed_sweep` (Sadri &
+Steenbergen 2018). They know nothing of the physics. Datasets carry the speed in
+m/s along the dimension ``speed``; arguments that the paper quotes in km/h (80,
+140, 250 km/h, speed bands) are named ``*_kmh`` and converted with ``/ 3.6``.
+Everything returned is SI (speeds in m/s) unless the name says ``_kmh``; the
+dissipation indicator E_b/c_b is in m^2/s.
 """
 
 from __future__ import annotations
@@ -19,32 +17,7 @@ import xarray as xr
 KMH = 1 / 3.6
 """One km/h in m/s."""
 
-TABLE2_SPEEDS_KMH = (80.0, 140.0, 250.0)
-"""The three "practically relevant" speeds of Table 2, km/h."""
-
-TABLE2_SCALE = 1e4
-"""Table 2 lists E_b/c_b (m^2/s) multiplied by 10^4 (NOTES.md)."""
-
-TABLE2_PARAMETERS = ("ballast_stiffness", "pad_stiffness", "sleeper_spacing", "wheel_mass",
-                     "sleeper_mass", "pad_damping", "rail_profile")
-"""Parameters in the column order of the paper's Table 2."""
-
-SYMBOLS = {"ballast_stiffness": "k_b", "pad_stiffness": "k_p", "sleeper_spacing": "l_s",
-           "wheel_mass": "m_w", "sleeper_mass": "M_s", "pad_damping": "c_p",
-           "rail_profile": "rail profile"}
-"""The paper's symbol for each design parameter."""
-
 ENERGY = "energy_per_unit_damping"
-
-
-def _scaled_unit(units: str, scale: float) -> str:
-    """Unit of a quantity multiplied by ``scale``: "1e-4 m2 s-1" for 10^4 m^2/s."""
-    if scale == 1:
-        return units
-    exponent = np.log10(scale)
-    if np.isclose(exponent, round(exponent)):
-        return f"1e{-int(round(exponent))} {units}"
-    return f"{1 / scale:g} {units}"
 
 
 def at_speeds(obj, speeds_kmh, dim: str = "speed"):
@@ -82,74 +55,6 @@ def at_speeds(obj, speeds_kmh, dim: str = "speed"):
     attrs = {"units": "km h-1", "long_name": "train speed"}
     return out.assign_coords(speed_kmh=(dim, kmh, attrs))
 
-
-def table2(ds: xr.Dataset, speeds_kmh=TABLE2_SPEEDS_KMH, variable: str = ENERGY,
-           scale: float = TABLE2_SCALE) -> xr.Dataset:
-    """Table 2: minimum, maximum and their difference over the Table 1 levels.
-
-    Parameters
-    ----------
-    ds : xarray.Dataset
-        A one-at-a-time study (dimensions ``parameter``, ``level``, ``speed``).
-    speeds_kmh : sequence of float
-        Speeds of the table rows, km/h (the paper's 80, 140, 250).
-    variable : str
-        Variable to tabulate (default E_b/c_b, m^2/s).
-    scale : float
-        Factor applied to the values (10^4 for the paper's Table 2).
-
-    Returns
-    -------
-    xarray.Dataset
-        Variables ``minimum``, ``maximum``, ``delta`` = maximum - minimum
-        (dims ``parameter``, ``speed``), and ``level_of_minimum`` /
-        ``level_of_maximum`` naming the level where each extreme occurs.
-    """
-    data = at_speeds(ds[variable], speeds_kmh) * scale
-    units = ds[variable].attrs.get("units", "1")
-    unit = _scaled_unit(units, scale)
-    lo, hi = data.min("level"), data.max("level")
-    levels = data["level"].values
-    out = xr.Dataset({
-        "minimum": lo.assign_attrs(units=unit, long_name=f"minimum of {variable} over the levels, x {scale:g}"),
-        "maximum": hi.assign_attrs(units=unit, long_name=f"maximum of {variable} over the levels, x {scale:g}"),
-        "delta": (hi - lo).assign_attrs(units=unit, long_name=f"maximum - minimum of {variable}, x {scale:g}"),
-        "level_of_minimum": (lo.dims, levels[data.argmin("level").values].astype(str),
-                             {"units": "1", "long_name": "Table 1 level giving the minimum"}),
-        "level_of_maximum": (hi.dims, levels[data.argmax("level").values].astype(str),
-                             {"units": "1", "long_name": "Table 1 level giving the maximum"}),
-    })
-    return out.transpose("speed", "parameter")
-
-
-def table2_frame(table: xr.Dataset, parameters=TABLE2_PARAMETERS, symbols=SYMBOLS):
-    """Table 2 laid out as in the paper: one row per speed, (min, max, Δ) per parameter.
-
-    Parameters
-    ----------
-    table : xarray.Dataset
-        Output of :func:`table2`.
-    parameters : sequence of str
-        Column order (parameters absent from ``table`` are skipped).
-    symbols : dict
-        Column labels for the parameters.
-
-    Returns
-    -------
-    pandas.DataFrame
-        Index "80 km/h", ...; columns a MultiIndex (symbol, "min"/"max"/"Δ").
-    """
-    import pandas as pd
-
-    names = [p for p in parameters if p in table["parameter"].values]
-    rows = [f"{float(k):g} km/h" for k in table["speed_kmh"].values]
-    cols, data = [], []
-    for p in names:
-        sub = table.sel(parameter=p)
-        for label, var in (("min", "minimum"), ("max", "maximum"), ("Δ", "delta")):
-            cols.append((symbols.get(p, p), label))
-            data.append(np.asarray(sub[var].values, dtype=float))
-    return pd.DataFrame(np.array(data).T, index=rows, columns=pd.MultiIndex.from_tuples(cols))
 
 
 def level_delta(ds: xr.Dataset, variable: str = ENERGY) -> xr.DataArray:
@@ -219,37 +124,6 @@ def ranking(delta: xr.DataArray, dim: str = "parameter") -> xr.DataArray:
     return xr.DataArray(ranks, dims=delta.dims, coords=delta.coords,
                         attrs={"units": "1", "long_name": f"rank of the effect (1 = largest) along {dim}"})
 
-
-def ranked_frame(delta: xr.DataArray, speeds_kmh=TABLE2_SPEEDS_KMH, symbols=SYMBOLS, fmt="{:.3g}"):
-    """Parameters ordered by their effect at each speed, as a table.
-
-    Parameters
-    ----------
-    delta : xarray.DataArray
-        Spreads with dimensions ``parameter`` and ``speed``.
-    speeds_kmh : sequence of float
-        Columns of the table, km/h.
-    symbols : dict
-        Display names of the parameters.
-    fmt : str
-        Format of the spread shown next to each name.
-
-    Returns
-    -------
-    pandas.DataFrame
-        Index rank 1..n; one column per speed with "name (Δ)" entries.
-    """
-    import pandas as pd
-
-    d = at_speeds(delta, speeds_kmh)
-    cols = {}
-    for i, kmh in enumerate(speeds_kmh):
-        col = d.isel(speed=i)
-        order = np.argsort(-col.values, kind="stable")
-        names = col["parameter"].values[order]
-        cols[f"{kmh:g} km/h"] = [f"{symbols.get(str(n), n)} ({fmt.format(v)})"
-                                 for n, v in zip(names, col.values[order])]
-    return pd.DataFrame(cols, index=pd.RangeIndex(1, d.sizes["parameter"] + 1, name="rank"))
 
 
 def band_mean(da: xr.DataArray, band_kmh, dim: str = "speed") -> xr.DataArray:
@@ -325,6 +199,23 @@ def value_ratio(da: xr.DataArray, dim: str, numerator, denominator) -> xr.DataAr
     return out.assign_attrs(units="1", long_name=f"ratio {dim} = {numerator} / {denominator}")
 
 
+def _local_maxima(x: np.ndarray, y: np.ndarray):
+    """Interior local maxima of y(x), each refined by a parabola through three points."""
+    i = np.flatnonzero((y[1:-1] > y[:-2]) & (y[1:-1] >= y[2:])) + 1
+    pos, hgt = [], []
+    for k in i:
+        coef = np.polyfit(x[k - 1:k + 2] - x[k], y[k - 1:k + 2], 2)
+        if coef[0] < 0:
+            dx = float(np.clip(-coef[1] / (2 * coef[0]), x[k - 1] - x[k], x[k + 1] - x[k]))
+            pos.append(x[k] + dx)
+            hgt.append(float(np.polyval(coef, dx)))
+        else:
+            pos.append(x[k])
+            hgt.append(y[k])
+    order = np.argsort(hgt)[::-1]
+    return np.asarray(pos, float)[order], np.asarray(hgt, float)[order]
+
+
 def peak_speeds(da: xr.DataArray, dim: str = "speed"):
     """Interior local maxima of a 1-D curve, refined by a parabola through three points.
 
@@ -342,24 +233,32 @@ def peak_speeds(da: xr.DataArray, dim: str = "speed"):
     heights : ndarray
         Interpolated curve values at the maxima.
     """
-    x = np.asarray(da[dim], float)
-    y = np.asarray(da.transpose(dim).values, float)
-    if y.ndim != 1:
+    if da.ndim != 1:
         raise ValueError(f"peak_speeds needs a 1-D curve; got dims {da.dims}")
-    i = np.flatnonzero((y[1:-1] > y[:-2]) & (y[1:-1] >= y[2:])) + 1
-    pos, hgt = [], []
-    for k in i:
-        coef = np.polyfit(x[k - 1:k + 2] - x[k], y[k - 1:k + 2], 2)
-        if coef[0] < 0:
-            dx = -coef[1] / (2 * coef[0])
-            dx = float(np.clip(dx, x[k - 1] - x[k], x[k + 1] - x[k]))
-            pos.append(x[k] + dx)
-            hgt.append(float(np.polyval(coef, dx)))
-        else:
-            pos.append(x[k])
-            hgt.append(y[k])
-    order = np.argsort(hgt)[::-1]
-    return np.asarray(pos)[order], np.asarray(hgt)[order]
+    return _local_maxima(np.asarray(da[dim], float), np.asarray(da.values, float))
+
+
+def peak_speed(da: xr.DataArray, dim: str = "speed") -> xr.DataArray:
+    """Abscissa of the highest maximum along ``dim``, for every other index.
+
+    The highest interior local maximum (parabola-refined, as :func:`peak_speeds`);
+    where the curve has none (monotonic), the end where it is largest.
+
+    Returns
+    -------
+    xarray.DataArray
+        ``dim`` removed, in the units of ``dim``.
+    """
+    x = np.asarray(da[dim], float)
+
+    def highest(y):
+        pos, _ = _local_maxima(x, y)
+        return pos[0] if pos.size else x[int(np.argmax(y))]
+
+    out = xr.apply_ufunc(highest, da, input_core_dims=[[dim]], vectorize=True)
+    out = out.drop_vars([c for c in out.coords if dim in da[c].dims and c != dim], errors="ignore")
+    return out.assign_attrs(units=da[dim].attrs.get("units", "1"),
+                            long_name=f"{dim} of the largest {da.name or 'value'}")
 
 
 def trend(ds: xr.Dataset, parameter: str, variable: str = ENERGY) -> xr.DataArray:
@@ -464,27 +363,3 @@ def stiffening_penalised(grid: xr.DataArray, dim: str = "ballast_stiffness") -> 
     """
     inc = (grid.diff(dim) > 0).any(dim)
     return inc.assign_attrs(units="1", long_name=f"stiffening {dim} raises the data somewhere in its range")
-
-
-def verdict(value: float, low: float, high: float | None = None, rel_tol: float = 0.1) -> str:
-    """"agrees" or "differs": a recomputed value against the paper's number or range.
-
-    Parameters
-    ----------
-    value : float
-        Recomputed value.
-    low : float
-        The paper's value, or the lower end of its range.
-    high : float, optional
-        Upper end of the paper's range.
-    rel_tol : float
-        Relative slack on each end (the paper reads its factors off figures
-        to one or two significant digits).
-
-    Returns
-    -------
-    str
-    """
-    high = low if high is None else high
-    ok = low * (1 - rel_tol) <= value <= high * (1 + rel_tol)
-    return "agrees" if ok else "differs"

@@ -1,6 +1,6 @@
 """Small studies built on the solver, returned as labelled xarray Datasets.
 
-Used by the book's "model" and "stiffness" chapters: the convergence of the
+Used by the book's chapters: the convergence of the
 solution in the number of contact-force harmonics (paper Fig 2), a check of the
 default truncations by doubling them, time histories over a sleeper period,
 receptance Datasets (Appendix A, Fig 4), the receptance with the wheel standing
@@ -17,16 +17,16 @@ import numpy as np
 import xarray as xr
 from scipy.optimize import minimize_scalar
 
-from .energy import energy_per_unit_damping
-from .moving import DEFAULT_NUMERICS, Numerics, Solution, solve
-from .parameters import Track, Wheel
-from .sweeps import design_variants
-from .rail import check_beam
-from .receptance import DEFAULT_SLEEPERS, first_resonance, receptance
-from .stiffness import dynamic_stiffness
+from ..energy import energy_per_unit_damping
+from ..moving import DEFAULT_NUMERICS, Numerics, Solution, solve
+from ..parameters import Track, Wheel
+from ..sweeps import design_variants
+from ..rail import check_beam
+from ..receptance import DEFAULT_SLEEPERS, first_resonance, receptance
+from ..stiffness import dynamic_stiffness
 
 __all__ = ["harmonics_convergence", "doubling_check", "history_dataset", "receptance_dataset",
-           "peak_frequency", "beam_on_elastic_foundation_stiffness", "peak_speed",
+           "peak_frequency", "beam_on_elastic_foundation_stiffness",
            "level_effects", "variant_resonances", "dynamic_stiffness_dataset"]
 
 
@@ -263,13 +263,6 @@ def beam_on_elastic_foundation_stiffness(track: Track) -> float:
     return float(2 * k / beta)
 
 
-def peak_speed(ds: xr.Dataset, variable: str) -> xr.DataArray:
-    """Speed (m/s) at which ``variable`` is largest along ``speed``, for every other index."""
-    da = ds[variable]
-    out = da.speed[da.argmax("speed")].drop_vars(["speed", "speed_kmh"], errors="ignore")
-    return out.assign_attrs(_attrs("m s-1", f"speed of the largest {variable}"))
-
-
 def level_effects(ds: xr.Dataset, variables, speeds) -> xr.Dataset:
     """Effect of each parameter: (upper - lower) / nominal of ``variables`` at ``speeds``.
 
@@ -337,3 +330,51 @@ def dynamic_stiffness_dataset(sol: Solution, samples: int = 256) -> xr.Dataset:
         coords={"time": ("time", t, _attrs("s", "time (wheel above sleeper 0 at t = 0)")),
                 "position": ("time", sol.speed * t, _attrs("m", "wheel position x = vt"))},
         attrs={"speed": sol.speed, "beam": sol.beam})
+
+
+def truncation_check(track: Track, wheel: Wheel, speeds, *, harmonics: int = 7, beam: str = "timoshenko",
+                     numerics: Numerics = DEFAULT_NUMERICS) -> xr.Dataset:
+    """E_b/c_b with the converged truncation and with a fixed coarse N_t (the paper's 15 terms: N_t = 7).
+
+    Parameters
+    ----------
+    speeds : array_like
+        Train speeds, m/s (> 0).
+    harmonics : int
+        The coarse N_t.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``converged`` and ``coarse`` E_b/c_b (m^2/s) along ``speed``.
+    """
+    speeds = np.asarray(speeds, float)
+    coarse_num = dataclasses.replace(numerics, harmonics=int(harmonics))
+    conv = [energy_per_unit_damping(solve(track, wheel, v, beam=beam, numerics=numerics)) for v in speeds]
+    coarse = [energy_per_unit_damping(solve(track, wheel, v, beam=beam, numerics=coarse_num, warn=False))
+              for v in speeds]
+    unit = "m2 s-1"
+    return xr.Dataset({"converged": ("speed", np.array(conv), _attrs(unit, "E_b/c_b, converged truncation")),
+                       "coarse": ("speed", np.array(coarse), _attrs(unit, f"E_b/c_b with N_t = {harmonics}"))},
+                      coords=_speed_coord(speeds), attrs={"harmonics": int(harmonics), "beam": beam})
+
+
+def matching_value(track: Track, wheel: Wheel, name: str, target: float, speed: float, bracket, *,
+                   beam: str = "timoshenko") -> float:
+    """Value of parameter ``name`` (SI) in ``bracket`` at which E_b/c_b at ``speed`` equals ``target``.
+
+    NaN when E_b/c_b - target does not change sign over the bracket (no such value).
+    """
+    from scipy.optimize import brentq
+
+    from ..parameters import with_parameters
+
+    def miss(x):
+        t, w = with_parameters(track, wheel, **{name: x})
+        return energy_per_unit_damping(solve(t, w, speed, beam=beam)) - target
+
+    lo, hi = map(float, bracket)
+    f_lo, f_hi = miss(lo), miss(hi)
+    if np.sign(f_lo) == np.sign(f_hi):
+        return float("nan")
+    return float(brentq(miss, lo, hi, xtol=1e-3 * abs(hi - lo)))

@@ -1,0 +1,379 @@
+"""The paper's quantitative claims as data, one assessment function, and the words of the prose.
+
+Each :class:`Claim` records what Sadri & Steenbergen (2018) say, where, the
+number or range they give, how the book recomputes it and the test applied.
+:func:`assess` is the only place a verdict ("agrees", "differs",
+"inconclusive") is decided; :func:`trend_word`, :func:`share_word`,
+:func:`span` and :func:`listing` turn numbers into the words the chapters glue
+("growing", "peaks at 150 km/h", "always", "80–90"), so that a sentence stays
+true when a chapter is rerun with other parameters.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import measures as ms
+
+AGREES, DIFFERS, INCONCLUSIVE = "agrees", "differs", "inconclusive"
+TESTS = ("within", "overlaps", "below", "at_least", "holds")
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One statement of the paper and the test that checks it.
+
+    Parameters
+    ----------
+    key : str
+        Short identifier (a key of :func:`evaluate`'s values).
+    where : str
+        Section of the paper.
+    quote : str
+        The paper's words.
+    paper : str
+        The paper's value as printed.
+    test : {"within", "overlaps", "below", "at_least", "holds"}
+        ``within``: every recomputed value lies in [low, high] widened by
+        ``rel_tol`` on each side; ``overlaps``: the range of the values meets
+        that widened range; ``below``: every value < low; ``at_least``: every
+        value >= low; ``holds``: the value is true.
+    low, high : float, optional
+        The paper's number or range (``high`` defaults to ``low``).
+    rel_tol : float, optional
+        Relative slack of ``within``/``overlaps``; None: the chapter's tolerance.
+    how : str
+        How the book recomputes it.
+    """
+
+    key: str
+    where: str
+    quote: str
+    paper: str
+    test: str
+    low: float | None = None
+    high: float | None = None
+    rel_tol: float | None = None
+    how: str = ""
+
+    def __post_init__(self):
+        if self.test not in TESTS:
+            raise ValueError(f"test must be one of {TESTS}; got {self.test!r}")
+
+
+def _finite(values) -> np.ndarray | None:
+    x = np.atleast_1d(np.asarray(values, dtype=float)).ravel()
+    return None if x.size == 0 or not np.all(np.isfinite(x)) else x
+
+
+def assess(claim: Claim, value, rel_tol: float = 0.1, uncertainty=None) -> str:
+    """The verdict on ``claim`` for the recomputed ``value``.
+
+    Parameters
+    ----------
+    claim : Claim
+    value : float, bool or array_like
+        Recomputed value(s); empty or non-finite values give "inconclusive".
+    rel_tol : float
+        Relative slack used when ``claim.rel_tol`` is None.
+    uncertainty : float or array_like, optional
+        Half-width of the uncertainty of ``value`` (e.g. a confidence
+        interval): when the verdict at ``value - uncertainty`` and at
+        ``value + uncertainty`` differ, the verdict is "inconclusive".
+
+    Returns
+    -------
+    str
+        "agrees", "differs" or "inconclusive".
+    """
+    if claim.test == "holds":
+        if value is None or (isinstance(value, float) and math.isnan(value)):
+            return INCONCLUSIVE
+        return AGREES if bool(value) else DIFFERS
+    x = _finite(value)
+    if x is None:
+        return INCONCLUSIVE
+    if uncertainty is not None:
+        u = np.abs(np.broadcast_to(np.asarray(uncertainty, float), x.shape))
+        ends = {_decide(claim, x - u, rel_tol), _decide(claim, x + u, rel_tol)}
+        return ends.pop() if len(ends) == 1 else INCONCLUSIVE
+    return _decide(claim, x, rel_tol)
+
+
+def _decide(claim: Claim, x: np.ndarray, rel_tol: float) -> str:
+    tol = claim.rel_tol if claim.rel_tol is not None else rel_tol
+    low = claim.low
+    high = low if claim.high is None else claim.high
+    if claim.test == "below":
+        ok = bool(np.all(x < low))
+    elif claim.test == "at_least":
+        ok = bool(np.all(x >= low))
+    else:
+        lo, hi = low * (1 - tol), high * (1 + tol)
+        ok = (bool(np.all((x >= lo) & (x <= hi))) if claim.test == "within"
+              else bool(x.min() <= hi and x.max() >= lo))
+    return AGREES if ok else DIFFERS
+
+
+def trend_word(values, positions=None, fmt: str = "{:g}", unit: str = "", rel: float = 1e-9) -> str:
+    """How a sequence changes: "growing", "falling", "constant", "peaks at x", "dips at x" or "varies".
+
+    Parameters
+    ----------
+    values : array_like
+        The sequence, in the order of ``positions``.
+    positions : array_like, optional
+        Abscissae named in "peaks at"/"dips at" (default the indices).
+    fmt, unit : str
+        Format of the abscissa and its unit.
+    rel : float
+        Changes smaller than ``rel`` times the largest |value| count as none.
+    """
+    y = np.asarray(values, float)
+    x = np.arange(y.size) if positions is None else np.asarray(positions, float)
+    if y.size == 0 or not np.all(np.isfinite(y)):
+        raise ValueError("trend_word needs a non-empty finite sequence")
+    d = np.diff(y)
+    d[np.abs(d) <= rel * max(np.abs(y).max(), 1e-300)] = 0.0
+    where = (fmt.format(x[int(np.argmax(y))]) + (f" {unit}" if unit else ""),
+             fmt.format(x[int(np.argmin(y))]) + (f" {unit}" if unit else ""))
+    if np.all(d == 0):
+        return "constant"
+    if np.all(d >= 0):
+        return "growing"
+    if np.all(d <= 0):
+        return "falling"
+    signs = np.sign(d[d != 0])
+    if np.count_nonzero(np.diff(signs)) == 1:
+        return f"peaks at {where[0]}" if signs[0] > 0 else f"dips at {where[1]}"
+    return "varies"
+
+
+def share_word(mask) -> str:
+    """"always", "never" or "not always" for a boolean array (e.g. over speeds)."""
+    m = np.asarray(mask, bool).ravel()
+    if m.size == 0:
+        raise ValueError("share_word needs at least one value")
+    return "always" if m.all() else ("never" if not m.any() else "not always")
+
+
+def span(low: float, high: float, fmt: str = "{:.0f}", sep: str = "–") -> str:
+    """"low–high", or one number when both ends print the same."""
+    if not (math.isfinite(low) and math.isfinite(high)):
+        raise ValueError(f"span needs finite ends; got {low!r}, {high!r}")
+    a, b = fmt.format(low), fmt.format(high)
+    return a if a == b else f"{a}{sep}{b}"
+
+
+def listing(values, fmt: str = "{:g}", empty: str = "none") -> str:
+    """"80, 85 and 90" from values, or ``empty`` when there are none."""
+    items = [fmt.format(v) for v in np.atleast_1d(np.asarray(values, float))]
+    if not items:
+        return empty
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
+
+
+def except_phrase(speeds_kmh, everywhere: str = "at every speed of the grid") -> str:
+    """"except at 150 and 155 km/h", or ``everywhere`` when there is no exception."""
+    s = np.atleast_1d(np.asarray(speeds_kmh, float))
+    return everywhere if s.size == 0 else f"except at {listing(s)} km/h"
+
+
+CLAIMS = (
+    Claim("efficiency_250", "Sec 3.2", "at 250 km/h, optimizing the ballast/subgrade stiffness is 2.9 "
+          "times more efficient than optimizing the railpad stiffness", "2.9", "within", 2.9,
+          how="Δ_kb / Δ_kp at 250 km/h (Table 2)"),
+    Claim("factor_300", "Sec 4", "The difference between very poor and stiff subsoil is roughly a factor "
+          "7 to 8 for a high-speed line at 300 km/h", "7–8", "within", 7.0, 8.0,
+          how="E(k_b lower) / E(k_b upper) at 300 km/h, Table 1 range"),
+    Claim("factor_300_grid", "Sec 4 (Fig 6 range)", "[same sentence, with the ends of the Fig 6 range "
+          "as 'very poor' and 'stiff']", "7–8", "within", 7.0, 8.0,
+          how="E(softest) / E(stiffest) of the Fig 6 grid at 300 km/h"),
+    Claim("factor_300_abstract", "Abstract", "a stiff subgrade is always favorable and can reduce the "
+          "sensitivity to degradation substantially, with roughly a factor up to 7", "≈ 7", "within", 7.0,
+          how="as above, Table 1 range"),
+    Claim("factor_conventional", "Sec 4", "for conventional track, this can be in the same range", "7–8",
+          "overlaps", 7.0, 8.0, how="E(k_b lower) / E(k_b upper) over the conventional band; "
+          "agrees if its range meets 7–8"),
+    Claim("high_vs_conventional", "Sec 3.2, Sec 4", "the difference [high-speed vs conventional track] "
+          "is roughly a factor 2 to 3", "2–3", "within", 2.0, 3.0,
+          how="mean E over the high-speed band / mean over the conventional band, nominal track"),
+    Claim("high_vs_conventional_levels", "Sec 3.2, Sec 4", "[same, for the three Table 1 ballast "
+          "stiffnesses]", "2–3", "within", 2.0, 3.0, how="as above, each Table 1 ballast stiffness"),
+    Claim("stiffening_band", "Sec 4", "in the range from 100 - 200 km/h subgrade stiffening is not "
+          "necessarily a solution, as the dissipation shows localized peaks as a function of the "
+          "speed with increasing stiffness", "100–200 km/h", "within", 100.0, 200.0,
+          how="speeds (≥ 90 km/h) where a stiffer k_b raises E somewhere in the Fig 6 range"),
+    Claim("negligible_wheel_mass", "Sec 4", "The unsprung vehicle mass ... [was] found to have no "
+          "significant influence", "negligible", "below", how="max over the Table 2 speeds of Δ_mw / Δ_kb"),
+    Claim("negligible_sleeper_mass", "Sec 4", "[the] sleeper mass [was] found to have no significant "
+          "influence", "negligible", "below", how="max over the Table 2 speeds of Δ_Ms / Δ_kb"),
+    Claim("negligible_pad_damping", "Sec 3.2", "[pad damping has] a negligible influence on the energy "
+          "dissipated in the substructure", "negligible", "below",
+          how="max over the Table 2 speeds of Δ_cp / Δ_kb"),
+    Claim("considerable", "Sec 4", "Also railpad stiffness, sleeper distance and rail profile were found "
+          "to have considerable effect", "considerable", "at_least",
+          how="min over k_p, l_s, rail profile and the Table 2 speeds of Δ_p / Δ_kb"),
+    Claim("ballast_first", "Sec 3.2, Sec 4", "apart from the operational train speed, the "
+          "ballast/substructure stiffness is the most significant parameter", "at every speed",
+          "within", 1.0, rel_tol=0.0, how="share of speeds > 0 at which k_b has rank 1"),
+    Claim("monotonic_trends", "Sec 4", "with degradation increasing with railpad stiffness, increasing "
+          "sleeper distance and decreasing rail profile bending stiffness", "at all speeds", "holds",
+          how="sign of E(largest value) − E(smallest value) at every speed > 0"),
+    Claim("growing_small", "Sec 3.2", "[sleeper mass, pad damping:] the effect of these parameters "
+          "becomes more important with increasing speed", "> 1", "at_least", 1.0,
+          how="Δ(250 km/h) / Δ(80 km/h) for M_s and c_p"),
+    Claim("growing_pad", "Sec 3.2", "[pad stiffness:] Especially for high-speed tracks this may become "
+          "an important parameter", "> 1", "at_least", 1.0, how="Δ_kp(250 km/h) / Δ_kp(80 km/h)"),
+    Claim("euler_under", "Sec 3 (Fig 3)", "the Euler model underestimates the dissipated energy",
+          "> 1", "at_least", 1.0, how="E_Timoshenko / E_Euler at 80, 140, 250, 300 km/h"),
+    Claim("euler_gap_grows", "Sec 3 (Fig 3)", "there is a significant difference, particularly at "
+          "higher speeds", "growing", "holds",
+          how="trend of E_Timoshenko − E_Euler over 80, 140, 250, 300 km/h"),
+    Claim("fifteen_terms", "Sec 3 (Fig 2)", "15 terms [2 N_t + 1] are sufficient for convergence", "15 terms",
+          "below", 1e-3, how="|E(N_t = 7) / E(largest N_t) − 1| at the model chapter's speed, against the "
+          "solver's tolerance"),
+    Claim("main_peak", "Sec 3.2", "for the ballast stiffness of 200 MN/m, a main peak appears around "
+          "155 km/h", "155 km/h", "within", 155.0, rel_tol=0.05,
+          how="highest local maximum of the k_b upper curve, parabola-refined"),
+    Claim("second_peak", "Sec 3.2", "A second, smaller peak is observed at the speed of 77.5 km/h",
+          "77.5 km/h", "within", 77.5, rel_tol=0.05, how="second-highest local maximum, parabola-refined"),
+)
+"""The quantitative claims of Sections 3.2 and 4 and of the abstract."""
+
+BY_KEY = {c.key: c for c in CLAIMS}
+
+
+def evaluate(oat, timoshenko, euler, grid, *, conventional_kmh=(80.0, 140.0),
+             high_speed_kmh=(250.0, 300.0), negligible=0.1):
+    """Recompute every value of :data:`CLAIMS` from the chapter's Datasets.
+
+    Parameters
+    ----------
+    oat : xarray.Dataset
+        One-at-a-time study over speed (``energy_per_unit_damping``, ``value``).
+    timoshenko, euler : xarray.DataArray
+        E_b/c_b of the nominal track against speed for the two beams, m^2/s.
+    grid : xarray.DataArray
+        E_b/c_b over (``ballast_stiffness``, ``speed``) (Fig 6), m^2/s.
+    conventional_kmh, high_speed_kmh : (float, float)
+        Speed bands, km/h.
+    negligible : float
+        Threshold of Δ_p / Δ_kb below which an effect is negligible.
+
+    Returns
+    -------
+    dict
+        Claim key -> recomputed value (float, bool or array), and a few extra
+        numbers the prose needs (keys not in :data:`CLAIMS`).
+    """
+    E = oat[ms.ENERGY]
+    kb = E.sel(parameter="ballast_stiffness")
+    moving = oat.isel(speed=slice(1, None)) if float(oat.speed[0]) == 0 else oat
+    delta = ms.level_delta(moving)
+    at = lambda da, kmh: ms.at_speeds(da, [kmh]).isel(speed=0)  # noqa: E731
+    lo_hi = ("level", "lower", "upper")
+    kb_grid = grid["ballast_stiffness"].values
+    v = {"efficiency_250": ms.efficiency_ratio(delta, "ballast_stiffness", "pad_stiffness", 250.0),
+         "factor_300": float(ms.value_ratio(at(kb, 300.0), *lo_hi)),
+         "factor_300_grid": float(ms.value_ratio(at(grid, 300.0), "ballast_stiffness",
+                                                 float(kb_grid[0]), float(kb_grid[-1])))}
+    v["factor_300_abstract"] = v["factor_300"]
+    kmh = E.speed_kmh.values
+    conv = kmh[(kmh >= conventional_kmh[0]) & (kmh <= conventional_kmh[1])]
+    v["factor_conventional"] = ms.value_ratio(ms.at_speeds(kb, conv), *lo_hi).values
+    v["high_vs_conventional"] = float(ms.band_ratio(kb.sel(level="nominal"), high_speed_kmh, conventional_kmh))
+    v["high_vs_conventional_levels"] = ms.band_ratio(kb, high_speed_kmh, conventional_kmh).values
+    pen = ms.stiffening_penalised(grid)
+    pen_kmh = pen.speed_kmh.values[pen.values]
+    v["stiffening_band"] = pen_kmh[pen_kmh >= 90.0]
+    v["stiffening_low"] = pen_kmh[pen_kmh < 90.0]
+    rel = ms.relative_effect(ms.at_speeds(delta, (80.0, 140.0, 250.0)))
+    for name in ("wheel_mass", "sleeper_mass", "pad_damping"):
+        v[f"negligible_{name}"] = float(rel.sel(parameter=name).max())
+    v["considerable"] = float(rel.sel(parameter=["pad_stiffness", "sleeper_spacing", "rail_profile"]).min())
+    rank = ms.ranking(delta)
+    v["ballast_first"] = float((rank.sel(parameter="ballast_stiffness") == 1).mean())
+    signs = {p: ms.trend(moving, p) for p in ("pad_stiffness", "sleeper_spacing", "rail_profile")}
+    v["monotonic_trends"] = bool((signs["pad_stiffness"] > 0).all() and (signs["sleeper_spacing"] > 0).all()
+                                 and (signs["rail_profile"] < 0).all())
+    growth = at(delta, 250.0) / at(delta, 80.0)
+    v["growing_small"] = growth.sel(parameter=["sleeper_mass", "pad_damping"]).values
+    v["growing_pad"] = float(growth.sel(parameter="pad_stiffness"))
+    speeds = (80.0, 140.0, 250.0, 300.0)
+    te = ms.at_speeds(timoshenko, speeds)
+    eu = ms.at_speeds(euler, speeds)
+    v["euler_under"] = (te / eu).values
+    v["euler_gap"] = (te - eu).values
+    v["euler_gap_grows"] = trend_word(v["euler_gap"]) == "growing"
+    peaks, _ = ms.peak_speeds(kb.sel(level="upper"))
+    v["main_peak"] = float(peaks[0] / ms.KMH) if peaks.size else math.nan
+    v["second_peak"] = float(peaks[1] / ms.KMH) if peaks.size > 1 else math.nan
+    v["negligible"] = negligible
+    return v
+
+
+def _shown(value, key) -> str:
+    if isinstance(value, (bool, np.bool_)):
+        return "yes" if value else "no"
+    x = np.atleast_1d(np.asarray(value, float))
+    if x.size == 0:
+        return "none"
+    if key == "stiffening_band":
+        return span(x.min(), x.max()) + " km/h"
+    if key in ("factor_conventional",):
+        return span(x.min(), x.max(), "{:.1f}")
+    digits = "{:.3f}" if key.startswith(("euler", "negligible")) else "{:.2f}"
+    if key.endswith("peak"):
+        digits = "{:.1f}"
+    return ", ".join(digits.format(e) for e in x)
+
+
+def table(values: dict, rel_tol: float = 0.1, claims=CLAIMS):
+    """The claims table: where, the paper's words and value, ours, the verdict, how.
+
+    Parameters
+    ----------
+    values : dict
+        Output of :func:`evaluate`.
+    rel_tol : float
+        The chapter's tolerance for claims without their own.
+    claims : sequence of Claim
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per claim (index the claim key).
+    """
+    import pandas as pd
+
+    rows = []
+    for c in (c for c in claims if c.key in values):
+        value = values[c.key]
+        if c.key == "stiffening_band":  # the band's ends are the values
+            value = [np.min(value), np.max(value)] if np.size(value) else []
+        low = values["negligible"] if c.test in ("below", "at_least") and c.low is None else c.low
+        claim = Claim(**{**c.__dict__, "low": low})
+        rows.append({"key": c.key, "where": c.where, "paper's words": c.quote, "paper": c.paper,
+                     "ours": _shown(values[c.key], c.key), "verdict": assess(claim, value, rel_tol),
+                     "how it is recomputed": c.how})
+    return pd.DataFrame(rows).set_index("key")
+
+
+def summary(verdicts) -> str:
+    """"all 20 agree" or "17 of 20 agree; rows 3, 5 and 9 differ" from a verdict column."""
+    import pandas as pd
+
+    v = pd.Series(list(verdicts))
+    n, agree = len(v), int((v == AGREES).sum())
+    if agree == n:
+        return f"all {n} agree"
+    parts = [f"{agree} of {n} agree"]
+    for word in (DIFFERS, INCONCLUSIVE):
+        rows = np.flatnonzero(v.values == word) + 1
+        if rows.size:
+            parts.append(f"{'row' if rows.size == 1 else 'rows'} {listing(rows, '{:.0f}')}: {word}")
+    return "; ".join(parts)

@@ -1,0 +1,335 @@
+"""The paper's tables beside ours: Table 1 (the design levels), Table 2 (min/max of E_b/c_b), the glossary.
+
+One table of symbols, meanings and display units (:data:`SYMBOLS`) serves
+Table 1, Table 2, the glossary and the figures' labels. The published Table 2 is
+package data (``data/table2.csv``, transcribed from Sadri & Steenbergen 2018,
+Table 2, doi:10.1016/j.jsv.2018.01.028).
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+
+import numpy as np
+import xarray as xr
+
+from .. import parameters as pm
+from .measures import ENERGY, at_speeds
+
+TABLE2_SPEEDS_KMH = (80.0, 140.0, 250.0)
+"""The three "practically relevant" speeds of Table 2, km/h."""
+
+TABLE2_SCALE = 1e4
+"""Table 2 lists E_b/c_b (m^2/s) multiplied by 10^4."""
+
+TABLE2_PARAMETERS = ("ballast_stiffness", "pad_stiffness", "sleeper_spacing", "wheel_mass",
+                     "sleeper_mass", "pad_damping", "rail_profile")
+"""Parameters in the column order of the paper's Table 2."""
+
+
+SYMBOLS = {
+    # name: (symbol, meaning, display unit, display scale (display = SI * scale), where defined)
+    "bending_stiffness": (r"$EI$", "rail bending stiffness", "MN m²", 1e-6, "Sec 2.1"),
+    "mass_per_length": (r"$\rho A$", "rail mass per unit length", "kg/m", 1.0, "Sec 2.1"),
+    "shear_coefficient": (r"$\kappa$", "Timoshenko shear coefficient", "–", 1.0, "Sec 2.1"),
+    "youngs_modulus": (r"$E$", "Young's modulus of rail steel", "GPa", 1e-9, "Sec 3"),
+    "poisson_ratio": (r"$\nu$", "Poisson's ratio of rail steel", "–", 1.0, "Sec 3"),
+    "shear_modulus": (r"$G$", "shear modulus of rail steel, E / 2(1 + ν)", "GPa", 1e-9, "Sec 2.1"),
+    "density": (r"$\rho$", "density of rail steel", "kg/m³", 1.0, "Sec 2.1"),
+    "pad_stiffness": (r"$k_p$", "railpad stiffness", "MN/m", 1e-6, "Sec 2.1"),
+    "pad_damping": (r"$c_p$", "railpad damping", "kN s/m", 1e-3, "Sec 2.1"),
+    "sleeper_mass": (r"$M_s$", "sleeper mass per rail (half a sleeper)", "kg", 1.0, "Sec 2.1"),
+    "sleeper_spacing": (r"$l_s$", "sleeper spacing", "m", 1.0, "Sec 2.1"),
+    "ballast_stiffness": (r"$k_b$", "ballast/subgrade stiffness per sleeper and rail", "MN/m", 1e-6,
+                          "Sec 2.1"),
+    "ballast_damping": (r"$c_b$", "ballast/subgrade damping per sleeper and rail", "kN s/m", 1e-3,
+                        "Sec 2.1"),
+    "wheel_mass": (r"$m_w$", "unsprung wheel mass", "kg", 1.0, "Sec 2.1"),
+    "wheel_load": (r"$Q$", "static wheel load (half the axle load)", "kN", 1e-3, "Sec 2.1"),
+    "contact_stiffness": (r"$k_H$", "linearised Hertz contact stiffness, (3×10²² Q)^(1/3)", "MN/m", 1e-6,
+                          "Sec 3"),
+    "speed": (r"$v$", "train speed", "km/h", 3.6, "Sec 2.1"),
+    "rail_profile": ("rail profile", "rail section (EI, ρA)", "", 1.0, "Table 1"),
+}
+"""Symbol, meaning, display unit, display scale and where defined, per parameter name."""
+
+QUANTITIES = (
+    # symbol, meaning, unit, where defined
+    (r"$w(x, t)$", "rail deflection", "m", "Sec 2.1"),
+    (r"$w_b(x, t)$", "rail deflection under the wheel, $w(vt, t)$", "m", "Sec 2.4"),
+    (r"$F_c(t)$", "wheel–rail contact force", "N", "Sec 2.1"),
+    (r"$\omega$, $f$", "angular frequency, frequency", "rad/s, Hz", "Sec 2.2"),
+    (r"$N_t$", "contact-force harmonics kept on each side (2 N_t + 1 Fourier terms)", "–", "Sec 2.2"),
+    (r"$E_{\mathrm{diss},0}$", "energy dissipated in the ballast under one sleeper per passage", "J", "eq (42)"),
+    (r"$E_{\mathrm{diss},0}/c_b$", "dissipation per unit ballast damping (the degradation indicator)",
+     "m²/s", "eq (43)"),
+    (r"$f_1$", "first wheel/track resonance frequency", "Hz", "App A"),
+    (r"$k_{\mathrm{stat}}$", "static track stiffness", "MN/m", "eq (49)"),
+    (r"$k_{\mathrm{dyn},1}$", "dynamic stiffness Q / w_b", "MN/m", "eq (54)"),
+    (r"$k_{\mathrm{dyn},2}$", "dynamic stiffness F_c / w_b", "MN/m", "eq (55)"),
+    (r"$\Delta_p$", "spread of E/c_b over the Table 1 levels of parameter p", "m²/s", "Table 2"),
+    (r"$S_i$, $S_{T,i}$", "first-order and total Sobol indices", "–", "sensitivity chapter"),
+)
+"""Derived quantities of the glossary: symbol, meaning, unit, where defined."""
+
+
+def label(name: str, unit: bool = True) -> str:
+    """Axis label of a parameter: "ballast/subgrade stiffness $k_b$ (MN/m)"."""
+    sym, meaning, disp, _, _ = SYMBOLS[name]
+    text = f"{meaning.split(',')[0]} {sym}" if sym.startswith("$") else meaning
+    return f"{text} ({disp})" if unit and disp not in ("", "–") else text
+
+
+def display(name: str, value: float) -> float:
+    """``value`` (SI) in the display unit of ``name``."""
+    return float(value) * SYMBOLS[name][3]
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.4g}"
+
+
+def table1(track: pm.Track = pm.NOMINAL_TRACK, wheel: pm.Wheel = pm.NOMINAL_WHEEL, table=None,
+           speeds_kmh=(0.0, 300.0)):
+    """Table 1 in engineering units: every parameter with its lower, nominal and upper value.
+
+    Parameters
+    ----------
+    track, wheel : Track, Wheel
+        The nominal track and wheel (their values fill the "nominal" column and
+        every parameter without levels).
+    table : dict, optional
+        Parameter -> (lower, nominal, upper), SI (default :data:`trackdeg.TABLE1`);
+        the nominal column is taken from ``track``/``wheel``.
+    speeds_kmh : (float, float)
+        Speed range of the study, km/h.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Index: parameter symbol; columns "parameter", "unit", "lower", "nominal", "upper".
+    """
+    import pandas as pd
+
+    table = pm.TABLE1 if table is None else table
+    values = pm.parameters_dict(track, wheel)
+    values["poisson_ratio"] = track.youngs_modulus / (2 * track.shear_modulus) - 1
+    rows = []
+    profiles = {lvl: pm.RAIL_PROFILES[p] for lvl, p in (("lower", "54E1 (paper)"),
+                                                          ("nominal", "54E1 (paper)"),
+                                                          ("upper", "60E1 (paper)"))}
+    order = ("bending_stiffness", "mass_per_length", "shear_coefficient", "youngs_modulus", "poisson_ratio",
+             "density", "pad_stiffness", "pad_damping", "sleeper_mass", "sleeper_spacing",
+             "ballast_stiffness", "ballast_damping", "wheel_mass", "wheel_load", "contact_stiffness")
+    for name in order:
+        sym, meaning, unit, _, _ = SYMBOLS[name]
+        nominal = display(name, values[name])
+        if name in table:
+            lo, _, hi = (display(name, x) for x in table[name])
+        elif name in ("bending_stiffness", "mass_per_length"):
+            lo, hi = (display(name, profiles[k][name]) for k in ("lower", "upper"))
+        else:
+            lo = hi = None
+        rows.append({"symbol": sym, "parameter": meaning, "unit": unit,
+                     "lower": "" if lo is None or lo == nominal else _fmt(lo), "nominal": _fmt(nominal),
+                     "upper": "" if hi is None or hi == nominal else _fmt(hi)})
+    rows.append({"symbol": SYMBOLS["speed"][0], "parameter": "train speed", "unit": "km/h",
+                 "lower": _fmt(speeds_kmh[0]), "nominal": "", "upper": _fmt(speeds_kmh[1])})
+    return pd.DataFrame(rows).set_index("symbol")
+
+
+def paper_table2() -> xr.Dataset:
+    """The published Table 2: minimum and maximum of E_b/c_b × 10^4 (m²/s) per speed and parameter.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``minimum``, ``maximum``, ``delta`` (dims ``speed_kmh``, ``parameter``), as printed.
+    """
+    import pandas as pd
+
+    with resources.files(__package__).joinpath("data/table2.csv").open() as f:
+        frame = pd.read_csv(f, comment="#")
+    ds = frame.set_index(["speed_kmh", "parameter"]).to_xarray()
+    unit = "1e-4 m2 s-1"
+    out = xr.Dataset({"minimum": ds["min_x1e4"].assign_attrs(units=unit, long_name="paper's minimum x 1e4"),
+                      "maximum": ds["max_x1e4"].assign_attrs(units=unit, long_name="paper's maximum x 1e4")})
+    out["delta"] = (out.maximum - out.minimum).assign_attrs(units=unit, long_name="paper's max - min x 1e4")
+    return out
+
+
+def short_symbol(name: str) -> str:
+    """Plain-text symbol of a parameter for table headers: "k_b", "rail profile"."""
+    sym = SYMBOLS[name][0] if name in SYMBOLS else name
+    return sym.strip("$").replace("\\", "")
+
+
+def _scaled_unit(units: str, scale: float) -> str:
+    """Unit of a quantity multiplied by ``scale``: "1e-4 m2 s-1" for 10^4 m^2/s."""
+    if scale == 1:
+        return units
+    exponent = np.log10(scale)
+    if np.isclose(exponent, round(exponent)):
+        return f"1e{-int(round(exponent))} {units}"
+    return f"{1 / scale:g} {units}"
+
+
+def table2(ds: xr.Dataset, speeds_kmh=TABLE2_SPEEDS_KMH, variable: str = ENERGY,
+           scale: float = TABLE2_SCALE) -> xr.Dataset:
+    """Table 2: minimum, maximum and their difference over the Table 1 levels.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A one-at-a-time study (dimensions ``parameter``, ``level``, ``speed``).
+    speeds_kmh : sequence of float
+        Speeds of the table rows, km/h (the paper's 80, 140, 250).
+    variable : str
+        Variable to tabulate (default E_b/c_b, m^2/s).
+    scale : float
+        Factor applied to the values (10^4 for the paper's Table 2).
+
+    Returns
+    -------
+    xarray.Dataset
+        Variables ``minimum``, ``maximum``, ``delta`` = maximum - minimum
+        (dims ``parameter``, ``speed``), and ``level_of_minimum`` /
+        ``level_of_maximum`` naming the level where each extreme occurs.
+    """
+    data = at_speeds(ds[variable], speeds_kmh) * scale
+    units = ds[variable].attrs.get("units", "1")
+    unit = _scaled_unit(units, scale)
+    lo, hi = data.min("level"), data.max("level")
+    levels = data["level"].values
+    out = xr.Dataset({
+        "minimum": lo.assign_attrs(units=unit, long_name=f"minimum of {variable} over the levels, x {scale:g}"),
+        "maximum": hi.assign_attrs(units=unit, long_name=f"maximum of {variable} over the levels, x {scale:g}"),
+        "delta": (hi - lo).assign_attrs(units=unit, long_name=f"maximum - minimum of {variable}, x {scale:g}"),
+        "level_of_minimum": (lo.dims, levels[data.argmin("level").values].astype(str),
+                             {"units": "1", "long_name": "Table 1 level giving the minimum"}),
+        "level_of_maximum": (hi.dims, levels[data.argmax("level").values].astype(str),
+                             {"units": "1", "long_name": "Table 1 level giving the maximum"}),
+    })
+    return out.transpose("speed", "parameter")
+
+
+def table2_frame(table: xr.Dataset, parameters=TABLE2_PARAMETERS):
+    """Table 2 laid out as in the paper: one row per speed, (min, max, Δ) per parameter.
+
+    Parameters
+    ----------
+    table : xarray.Dataset
+        Output of :func:`table2`.
+    parameters : sequence of str
+        Column order (parameters absent from ``table`` are skipped).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Index "80 km/h", ...; columns a MultiIndex (symbol, "min"/"max"/"Δ").
+    """
+    import pandas as pd
+
+    names = [p for p in parameters if p in table["parameter"].values]
+    rows = [f"{float(k):g} km/h" for k in table["speed_kmh"].values]
+    cols, data = [], []
+    for p in names:
+        sub = table.sel(parameter=p)
+        for label, var in (("min", "minimum"), ("max", "maximum"), ("Δ", "delta")):
+            cols.append((short_symbol(p), label))
+            data.append(np.asarray(sub[var].values, dtype=float))
+    return pd.DataFrame(np.array(data).T, index=rows, columns=pd.MultiIndex.from_tuples(cols))
+
+
+def ranked_frame(delta: xr.DataArray, speeds_kmh=TABLE2_SPEEDS_KMH, fmt="{:.3g}"):
+    """Parameters ordered by their effect at each speed, as a table.
+
+    Parameters
+    ----------
+    delta : xarray.DataArray
+        Spreads with dimensions ``parameter`` and ``speed``.
+    speeds_kmh : sequence of float
+        Columns of the table, km/h.
+    fmt : str
+        Format of the spread shown next to each name.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Index rank 1..n; one column per speed with "name (Δ)" entries.
+    """
+    import pandas as pd
+
+    d = at_speeds(delta, speeds_kmh)
+    cols = {}
+    for i, kmh in enumerate(speeds_kmh):
+        col = d.isel(speed=i)
+        order = np.argsort(-col.values, kind="stable")
+        names = col["parameter"].values[order]
+        cols[f"{kmh:g} km/h"] = [f"{short_symbol(str(n))} ({fmt.format(v)})"
+                                 for n, v in zip(names, col.values[order])]
+    return pd.DataFrame(cols, index=pd.RangeIndex(1, d.sizes["parameter"] + 1, name="rank"))
+
+
+
+
+def table2_comparison(ours: xr.Dataset, paper: xr.Dataset | None = None, parameters=TABLE2_PARAMETERS):
+    """Table 2 of the paper beside ours: per speed and parameter, min and max, and the relative difference.
+
+    Parameters
+    ----------
+    ours : xarray.Dataset
+        Output of :func:`table2` (scaled by 10^4 like the paper's).
+    paper : xarray.Dataset, optional
+        Output of :func:`paper_table2` (default: the published table).
+    parameters : sequence of str
+        Row order.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Index (speed "80 km/h", parameter symbol); columns paper min/max, ours
+        min/max and (ours − paper) / paper of each, in per cent.
+    """
+    import pandas as pd
+
+    paper = paper_table2() if paper is None else paper
+    rows = []
+    for kmh in ours["speed_kmh"].values:
+        mine = ours.isel(speed=int(np.flatnonzero(ours["speed_kmh"].values == kmh)[0]))
+        for p in parameters:
+            if p not in mine["parameter"].values or p not in paper["parameter"].values:
+                continue
+            pub = paper.sel(speed_kmh=float(kmh), parameter=p)
+            row = {"speed": f"{float(kmh):g} km/h", "parameter": short_symbol(p)}
+            for end, var in (("min", "minimum"), ("max", "maximum")):
+                a, b = float(pub[var]), float(mine[var].sel(parameter=p))
+                row[f"paper {end}"], row[f"ours {end}"] = a, b
+                row[f"Δ{end} (%)"] = 100 * (b / a - 1)
+            rows.append(row)
+    return pd.DataFrame(rows).set_index(["speed", "parameter"])
+
+
+def glossary(track: pm.Track = pm.NOMINAL_TRACK, wheel: pm.Wheel = pm.NOMINAL_WHEEL):
+    """Every symbol of the book: symbol, meaning, unit, nominal value, where defined.
+
+    Returns
+    -------
+    pandas.DataFrame
+    """
+    import pandas as pd
+
+    values = pm.parameters_dict(track, wheel)
+    values["poisson_ratio"] = track.youngs_modulus / (2 * track.shear_modulus) - 1
+    rows = []
+    for name, (sym, meaning, unit, _, where) in SYMBOLS.items():
+        if name in ("rail_profile", "speed"):
+            continue
+        rows.append({"symbol": sym, "meaning": meaning, "unit": unit,
+                     "nominal value": _fmt(display(name, values[name])), "where defined": where})
+    rows.append({"symbol": SYMBOLS["speed"][0], "meaning": "train speed", "unit": "km/h",
+                 "nominal value": "0–300 (swept)", "where defined": "Sec 2.1"})
+    for sym, meaning, unit, where in QUANTITIES:
+        rows.append({"symbol": sym, "meaning": meaning, "unit": unit, "nominal value": "",
+                     "where defined": where})
+    return pd.DataFrame(rows)
