@@ -7,3 +7,4 @@ chapters:
   - file: book/parametric
   - file: book/sensitivity
   - file: book/notes
+  - file: book/glossary

@@ -377,3 +377,29 @@ def summary(verdicts) -> str:
         if rows.size:
             parts.append(f"{'row' if rows.size == 1 else 'rows'} {listing(rows, '{:.0f}')}: {word}")
     return "; ".join(parts)
+
+
+def at_a_glance(table, chapter: str = "parametric.html#the-claims-one-by-one", width: int = 90):
+    """The claims table reduced for the first page: claim, where, paper, ours, verdict, link.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        Output of :func:`table`.
+    chapter : str
+        Link target of every row (relative to the first page).
+    width : int
+        Longest quote shown, characters.
+
+    Returns
+    -------
+    pandas.DataFrame
+    """
+    import pandas as pd
+
+    def short(text):
+        return text if len(text) <= width else text[:width].rsplit(" ", 1)[0] + " …"
+
+    return pd.DataFrame({"claim": [short(q) for q in table["paper's words"]], "where": table["where"],
+                         "paper": table["paper"], "ours": table["ours"], "verdict": table["verdict"],
+                         "chapter": f'<a href="{chapter}">parametric study</a>'}).reset_index(drop=True)

@@ -1,4 +1,9 @@
-"""One figure style for the whole book, and the model schematic (Fig 1)."""
+"""One figure style for the whole book, the figure helpers the chapters share, and the model schematic (Fig 1).
+
+Figures are drawn at the width of the book's text column (:data:`COLUMN_WIDTH`)
+so that their text shows at the size of the body text; legends sit outside the
+data.
+"""
 
 from __future__ import annotations
 
@@ -8,9 +13,12 @@ from matplotlib import patches
 
 LEVEL_STYLE = {"lower": dict(color="#1f77b4", ls="--"), "nominal": dict(color="k", ls="-"),
                "upper": dict(color="#d62728", ls="-.")}
-STYLE = {"figure.figsize": (7.0, 4.2), "figure.dpi": 110, "axes.grid": True, "grid.alpha": 0.3,
-         "axes.spines.top": False, "axes.spines.right": False, "legend.frameon": False,
-         "font.size": 10, "savefig.bbox": "tight"}
+COLUMN_WIDTH = 7.0
+"""Width of the book's text column at 1280 px, inches at the figure dpi."""
+STYLE = {"figure.figsize": (COLUMN_WIDTH, 3.9), "figure.dpi": 100, "savefig.dpi": 100, "axes.grid": True,
+         "grid.alpha": 0.3, "axes.spines.top": False, "axes.spines.right": False, "legend.frameon": False,
+         "font.size": 12, "axes.titlesize": "medium", "legend.fontsize": "medium",
+         "figure.constrained_layout.use": True}
 ENERGY_LABEL = r"$E_\mathrm{b}/c_\mathrm{b}$ per passage ($10^{-4}$ m$^2$/s)"
 SPEED_LABEL = "train speed (km/h)"
 
@@ -20,23 +28,50 @@ def use_style() -> None:
     plt.rcParams.update(STYLE)
 
 
-def plot_levels(ax, ds, parameter, variable="energy_per_unit_damping", scale=1e4, fmt="{:g}", unit=""):
+def plot_levels(ax, ds, parameter, variable="energy_per_unit_damping", scale=1e4, extra=None):
     """Plot ``variable`` against speed for the lower/nominal/upper levels of ``parameter``.
 
     A level whose value equals the nominal one (the pad stiffness's upper level,
-    the rail profile's lower one in Table 1) is not drawn twice.
+    the rail profile's lower one in Table 1) is not drawn twice. ``extra`` maps
+    further parameter values (SI) to curves along ``speed`` (e.g. an
+    intermediate level that Table 1 also lists). Values are labelled in the
+    display unit of :data:`trackdeg.paper.tables.SYMBOLS`.
     """
+    from .tables import SYMBOLS, display
+
     sub = ds.sel(parameter=parameter)
+    key = "bending_stiffness" if parameter == "rail_profile" else parameter
+    unit = SYMBOLS[key][2]
     nominal = float(sub.value.sel(level="nominal"))
+    curves = []
     for level in sub.level.values:
         value = float(sub.value.sel(level=level))
         if level != "nominal" and value == nominal:
             continue
-        ax.plot(sub.speed_kmh, sub[variable].sel(level=level) * scale,
-                label=f"{level}: {fmt.format(value)} {unit}".strip(), **LEVEL_STYLE[str(level)])
+        curves.append((value, str(level), sub[variable].sel(level=level), LEVEL_STYLE[str(level)]))
+    for value, curve in (extra or {}).items():
+        curves.append((float(value), "also in Table 1", curve, dict(color="#9467bd", ls=":")))
+    for value, level, curve, style in sorted(curves, key=lambda c: c[0]):
+        ax.plot(curve.speed_kmh, curve * scale, label=f"{display(key, value):.4g} {unit} ({level})", **style)
     ax.set_xlabel(SPEED_LABEL)
-    ax.legend()
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), title=SYMBOLS[key][0])
     return ax
+
+
+def levels_figure(ds, parameter, title, variable="energy_per_unit_damping", scale=1e4, ylabel=ENERGY_LABEL,
+                  extra=None, marks_kmh=()):
+    """One figure of ``variable`` against speed at the Table 1 levels of ``parameter`` (Figs 5, 7-14)."""
+    fig, ax = plt.subplots(figsize=(COLUMN_WIDTH, 3.4))
+    plot_levels(ax, ds, parameter, variable, scale, extra)
+    for kmh in marks_kmh:
+        ax.axvline(kmh, color="0.4", ls="--", lw=1)
+    ax.set(title=title, ylabel=ylabel, xlim=(0, 300), ylim=(0, None))
+    return fig
+
+
+def legend_below(ax, ncols=2):
+    """Place the legend of ``ax`` under the axes, off the data."""
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), ncols=ncols, frameon=False)
 
 
 def draw_schematic(ax=None, sleepers=5):

@@ -27,6 +27,9 @@ TABLE2_PARAMETERS = ("ballast_stiffness", "pad_stiffness", "sleeper_spacing", "w
 """Parameters in the column order of the paper's Table 2."""
 
 
+TABLE1_ALSO = {"pad_stiffness": (200e6,)}
+"""Values that Table 1 lists besides its lower, nominal and upper levels, SI (the pad row reads "30, 200")."""
+
 SYMBOLS = {
     # name: (symbol, meaning, display unit, display scale (display = SI * scale), where defined)
     "bending_stiffness": (r"$EI$", "rail bending stiffness", "MN m²", 1e-6, "Sec 2.1"),
@@ -56,10 +59,10 @@ SYMBOLS = {
 QUANTITIES = (
     # symbol, meaning, unit, where defined
     (r"$w(x, t)$", "rail deflection", "m", "Sec 2.1"),
-    (r"$w_b(x, t)$", "rail deflection under the wheel, $w(vt, t)$", "m", "Sec 2.4"),
+    (r"$w_b(x, t)$", "rail deflection under the wheel, $w(vt, t)$", "m", "Sec 2.2.2"),
     (r"$F_c(t)$", "wheel–rail contact force", "N", "Sec 2.1"),
-    (r"$\omega$, $f$", "angular frequency, frequency", "rad/s, Hz", "Sec 2.2"),
-    (r"$N_t$", "contact-force harmonics kept on each side (2 N_t + 1 Fourier terms)", "–", "Sec 2.2"),
+    (r"$\omega$, $f$", "angular frequency, frequency", "rad/s, Hz", "Sec 2.1"),
+    (r"$N_t$", "contact-force harmonics kept on each side (2 N_t + 1 Fourier terms)", "–", "Sec 2.1"),
     (r"$E_{\mathrm{diss},0}$", "energy dissipated in the ballast under one sleeper per passage", "J", "eq (42)"),
     (r"$E_{\mathrm{diss},0}/c_b$", "dissipation per unit ballast damping (the degradation indicator)",
      "m²/s", "eq (43)"),
@@ -333,3 +336,13 @@ def glossary(track: pm.Track = pm.NOMINAL_TRACK, wheel: pm.Wheel = pm.NOMINAL_WH
         rows.append({"symbol": sym, "meaning": meaning, "unit": unit, "nominal value": "",
                      "where defined": where})
     return pd.DataFrame(rows)
+
+
+def markdown(frame, index: bool = True) -> str:
+    """A DataFrame as a pipe table, cells as they are (so ``$...$`` symbols typeset in the book)."""
+    cols = ([frame.index.name or ""] if index else []) + [str(c) for c in frame.columns]
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for key, row in frame.iterrows():
+        cells = ([str(key)] if index else []) + [str(v) for v in row.values]
+        lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    return "\n".join(lines)
