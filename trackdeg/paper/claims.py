@@ -255,8 +255,9 @@ def evaluate(oat, timoshenko, euler, grid, *, conventional_kmh=(80.0, 140.0),
     ----------
     oat : xarray.Dataset
         One-at-a-time study over speed (``energy_per_unit_damping``, ``value``).
-    timoshenko, euler : xarray.DataArray
-        E_b/c_b of the nominal track against speed for the two beams, m^2/s.
+    timoshenko, euler : xarray.DataArray or None
+        E_b/c_b of the nominal track against speed for the two beams, m^2/s
+        (None: the Euler/Timoshenko claims are not evaluated).
     grid : xarray.DataArray
         E_b/c_b over (``ballast_stiffness``, ``speed``) (Fig 6), m^2/s.
     conventional_kmh, high_speed_kmh : (float, float)
@@ -303,12 +304,13 @@ def evaluate(oat, timoshenko, euler, grid, *, conventional_kmh=(80.0, 140.0),
     growth = at(delta, 250.0) / at(delta, 80.0)
     v["growing_small"] = growth.sel(parameter=["sleeper_mass", "pad_damping"]).values
     v["growing_pad"] = float(growth.sel(parameter="pad_stiffness"))
-    speeds = (80.0, 140.0, 250.0, 300.0)
-    te = ms.at_speeds(timoshenko, speeds)
-    eu = ms.at_speeds(euler, speeds)
-    v["euler_under"] = (te / eu).values
-    v["euler_gap"] = (te - eu).values
-    v["euler_gap_grows"] = trend_word(v["euler_gap"]) == "growing"
+    if timoshenko is not None and euler is not None:
+        speeds = (80.0, 140.0, 250.0, 300.0)
+        te = ms.at_speeds(timoshenko, speeds)
+        eu = ms.at_speeds(euler, speeds)
+        v["euler_under"] = (te / eu).values
+        v["euler_gap"] = (te - eu).values
+        v["euler_gap_grows"] = trend_word(v["euler_gap"]) == "growing"
     peaks, _ = ms.peak_speeds(kb.sel(level="upper"))
     v["main_peak"] = float(peaks[0] / ms.KMH) if peaks.size else math.nan
     v["second_peak"] = float(peaks[1] / ms.KMH) if peaks.size > 1 else math.nan
@@ -403,3 +405,52 @@ def at_a_glance(table, chapter: str = "parametric.html#the-claims-one-by-one", w
     return pd.DataFrame({"claim": [short(q) for q in table["paper's words"]], "where": table["where"],
                          "paper": table["paper"], "ours": table["ours"], "verdict": table["verdict"],
                          "chapter": f'<a href="{chapter}">parametric study</a>'}).reset_index(drop=True)
+
+
+TRENDS = {
+    # parameter: (the paper's words, expected sign of dE/d(value) or None for "negligible", share of speeds)
+    "ballast_stiffness": ("generally, the degradation increases ... with softer substructures", -1, 0.9),
+    "pad_stiffness": ("degradation increases with the pad stiffness for the entire speed domain", +1, 1.0),
+    "sleeper_spacing": ("increasing the distance between sleepers results in a higher rate of degradation "
+                        "for all speeds", +1, 1.0),
+    "rail_profile": ("a stiffer rail increases the long-term performance for the entire speed domain", -1, 1.0),
+    "wheel_mass": ("the unsprung mass has a negligible effect", None, None),
+    "sleeper_mass": ("[sleeper mass] a negligible influence", None, None),
+    "pad_damping": ("[pad damping] a negligible influence", None, None),
+}
+"""The qualitative trends of Section 3.2, per parameter."""
+
+
+def trend_table(oat, negligible: float = 0.1, trends=TRENDS):
+    """Each qualitative trend of the paper against a one-at-a-time study.
+
+    A trend with a sign agrees when the sign of E(largest value) − E(smallest
+    value) matches at the required share of the speeds above 0 and the effect
+    is not negligible; a "negligible" statement agrees when Δ_p / Δ_kb stays
+    below ``negligible`` at the Table 2 speeds.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Index: parameter name.
+    """
+    import pandas as pd
+
+    moving = oat.isel(speed=slice(1, None)) if float(oat.speed[0]) == 0 else oat
+    rel_kb = ms.relative_effect(ms.at_speeds(ms.level_delta(moving), (80.0, 140.0, 250.0)))
+    spread = ms.relative_spread(moving)
+    rows = []
+    for name, (quote, sign, required) in trends.items():
+        effect = float(rel_kb.sel(parameter=name).max())
+        share = float((ms.trend(moving, name) == (sign or 0)).mean())
+        if sign is None:
+            verdict = assess(Claim(name, "", quote, "negligible", "below", negligible), effect)
+        else:
+            verdict = assess(Claim(name, "", quote, "", "holds"), share >= required and effect >= negligible)
+        at = int(spread.sel(parameter=name).argmax("speed"))
+        rows.append({"parameter": name, "paper": quote,
+                     "share of speeds where E rises with it": float((ms.trend(moving, name) > 0).mean()),
+                     "max Δ/Δ_kb at 80/140/250 km/h": effect,
+                     "max spread/nominal, all speeds": float(spread.sel(parameter=name).max()),
+                     "at speed (km/h)": float(spread.speed_kmh[at]), "verdict": verdict})
+    return pd.DataFrame(rows).set_index("parameter")
