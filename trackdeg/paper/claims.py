@@ -236,6 +236,32 @@ CLAIMS = (
     Claim("fifteen_terms", "Sec 3 (Fig 2)", "15 terms [2 N_t + 1] are sufficient for convergence", "15 terms",
           "below", 1e-3, how="|E(N_t = 7) / E(largest N_t) − 1| at the model chapter's speed, against the "
           "solver's tolerance"),
+    Claim("pinned_pinned", "Sec 3.1 (Fig 4)", "the pinned-pinned resonance at about 900 Hz", "≈ 900 Hz",
+          "within", 900.0, how="lowest peak of the free track's midspan receptance near the closed form"),
+    Claim("wheel_lowers_first", "Sec 3.1 (Fig 4)", "the wheel mass shifts the first resonance peak to a "
+          "lower frequency", "lower", "holds", how="first receptance peak with the wheel < without it"),
+    Claim("wheel_keeps_pinned_pinned", "Sec 3.1 (Fig 4)", "the wheel mass has no significant effect on the "
+          "pinned-pinned frequency", "no effect", "within", 1.0, rel_tol=0.02,
+          how="pinned-pinned peak with the wheel at midspan / without it (no peak: inconclusive)"),
+    Claim("critical_velocity", "Sec 3.3", "At this critical velocity, the sleeper passing frequency coincides "
+          "with the first resonance frequency of the wheel/track model", "v_cr = f_1 l_s", "below", 2.0,
+          how="max over the variants of |peak speed of Δk_dyn,1 − f_1 l_s| in speed-grid steps"),
+    Claim("high_speed_small", "Sec 3.3", "For speeds exceeding 200 km/h, the stiffness variation is relatively "
+          "small and becomes nearly independent of speed", "small, flat", "holds",
+          how="nominal Δk_dyn,1 above 200 km/h below half its peak and within a factor 1.5"),
+    Claim("high_speed_independent", "Sec 3.3", "[and nearly independent of] other track parameters",
+          "independent", "below", 1.5, how="largest / smallest Δk_dyn,1 over the variants at 250 km/h"),
+    Claim("second_definition_top", "Sec 3.3", "[k_dyn,2:] no peak and the largest magnitude of the variation at "
+          "the highest speed", "at the top speed", "holds", how="every variant's Δk_dyn,2 largest at the top speed"),
+    Claim("ballast_misranked", "Sec 3.3", "the effect of a higher ballast/soil stiffness, leading to a higher "
+          "stiffness variation and therefore to an assumed higher degradation rate, is predicted incorrectly",
+          "opposite signs", "holds", how="sign of the k_b effect on E_b/c_b opposite to both stiffness variations"),
+    Claim("design_ranked", "Sec 3.3", "the effects of increasing railpad stiffness, increasing sleeper spacing, "
+          "decreasing rail profile stiffness ... are correctly predicted", "same signs", "holds",
+          how="same sign on E_b/c_b and both stiffness variations for k_p, l_s, rail profile"),
+    Claim("small_ranked", "Sec 3.3", "as well as the either negligible or non-unique effects of railpad damping, "
+          "sleeper mass and unsprung mass", "negligible", "below", 0.1,
+          how="largest |(upper − lower) / nominal| of Δk_dyn,1 for c_p, M_s, m_w"),
     Claim("main_peak", "Sec 3.2", "for the ballast stiffness of 200 MN/m, a main peak appears around "
           "155 km/h", "155 km/h", "within", 155.0, rel_tol=0.05,
           how="highest local maximum of the k_b upper curve, parabola-refined"),
