@@ -1,0 +1,93 @@
+"""Numbers into the words the chapters glue: trends, shares, ranges, lists, verdict summaries.
+
+Each function decides its word from the values alone, so a sentence built
+from it stays true when a chapter is rerun with other parameters.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+AGREES, DIFFERS, INCONCLUSIVE = "agrees", "differs", "inconclusive"
+
+
+def trend_word(values, positions=None, fmt: str = "{:g}", unit: str = "", rel: float = 1e-9) -> str:
+    """How a sequence changes: "growing", "falling", "constant", "peaks at x", "dips at x" or "varies".
+
+    Parameters
+    ----------
+    values : array_like
+        The sequence, in the order of ``positions``.
+    positions : array_like, optional
+        Abscissae named in "peaks at"/"dips at" (default the indices).
+    fmt, unit : str
+        Format of the abscissa and its unit.
+    rel : float
+        Changes smaller than ``rel`` times the largest |value| count as none.
+    """
+    y = np.asarray(values, float)
+    x = np.arange(y.size) if positions is None else np.asarray(positions, float)
+    if y.size == 0 or not np.all(np.isfinite(y)):
+        raise ValueError("trend_word needs a non-empty finite sequence")
+    d = np.diff(y)
+    d[np.abs(d) <= rel * max(np.abs(y).max(), 1e-300)] = 0.0
+    where = (fmt.format(x[int(np.argmax(y))]) + (f" {unit}" if unit else ""),
+             fmt.format(x[int(np.argmin(y))]) + (f" {unit}" if unit else ""))
+    if np.all(d == 0):
+        return "constant"
+    if np.all(d >= 0):
+        return "growing"
+    if np.all(d <= 0):
+        return "falling"
+    signs = np.sign(d[d != 0])
+    if np.count_nonzero(np.diff(signs)) == 1:
+        return f"peaks at {where[0]}" if signs[0] > 0 else f"dips at {where[1]}"
+    return "varies"
+
+
+def share_word(mask) -> str:
+    """"always", "never" or "not always" for a boolean array (e.g. over speeds)."""
+    m = np.asarray(mask, bool).ravel()
+    if m.size == 0:
+        raise ValueError("share_word needs at least one value")
+    return "always" if m.all() else ("never" if not m.any() else "not always")
+
+
+def span(low: float, high: float, fmt: str = "{:.0f}", sep: str = "–") -> str:
+    """"low–high", or one number when both ends print the same."""
+    if not (math.isfinite(low) and math.isfinite(high)):
+        raise ValueError(f"span needs finite ends; got {low!r}, {high!r}")
+    a, b = fmt.format(low), fmt.format(high)
+    return a if a == b else f"{a}{sep}{b}"
+
+
+def listing(values, fmt: str = "{:g}", empty: str = "none") -> str:
+    """"80, 85 and 90" from values, or ``empty`` when there are none."""
+    items = [fmt.format(v) for v in np.atleast_1d(np.asarray(values, float))]
+    if not items:
+        return empty
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
+
+
+def except_phrase(speeds_kmh, everywhere: str = "at every speed of the grid") -> str:
+    """"except at 150 and 155 km/h", or ``everywhere`` when there is no exception."""
+    s = np.atleast_1d(np.asarray(speeds_kmh, float))
+    return everywhere if s.size == 0 else f"except at {listing(s)} km/h"
+
+
+def summary(verdicts) -> str:
+    """"all 20 agree" or "17 of 20 agree; rows 3, 5 and 9 differ" from a verdict column."""
+    import pandas as pd
+
+    v = pd.Series(list(verdicts))
+    n, agree = len(v), int((v == AGREES).sum())
+    if agree == n:
+        return f"all {n} agree"
+    parts = [f"{agree} of {n} agree"]
+    for word in (DIFFERS, INCONCLUSIVE):
+        rows = np.flatnonzero(v.values == word) + 1
+        if rows.size:
+            parts.append(f"{'row' if rows.size == 1 else 'rows'} {listing(rows, '{:.0f}')}: {word}")
+    return "; ".join(parts)
