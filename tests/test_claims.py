@@ -266,3 +266,9 @@ def test_evaluate_and_table_on_a_synthetic_study_with_known_answers():
     assert t.loc["stiffening_band", "verdict"] == "inconclusive"  # no stiffening penalty anywhere
     t_far = claims.table(claims.evaluate(*_synthetic_study(20.0)))
     assert t_far.loc["factor_300", "verdict"] == "differs"
+
+
+def test_signed_span_says_below_above_or_both():
+    assert claims.signed_span(-14.4, -9.1) == "9–14 % below"
+    assert claims.signed_span(2.1, 2.4) == "2 % above"
+    assert claims.signed_span(-4.8, 3.6, "{:.1f}") == "between 4.8 % below and 3.6 % above"

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import measures as ms
-from .words import (AGREES, DIFFERS, INCONCLUSIVE, except_phrase, listing, share_word,  # noqa: F401
+from .words import (AGREES, DIFFERS, INCONCLUSIVE, except_phrase, listing, share_word, signed_span,  # noqa: F401
                     span, summary, trend_word)
 
 TESTS = ("within", "overlaps", "below", "at_least", "holds")

@@ -91,3 +91,12 @@ def summary(verdicts) -> str:
         if rows.size:
             parts.append(f"{'row' if rows.size == 1 else 'rows'} {listing(rows, '{:.0f}')}: {word}")
     return "; ".join(parts)
+
+
+def signed_span(low: float, high: float, fmt: str = "{:.0f}", unit: str = "%") -> str:
+    """A range of signed differences in words: "9–14 % below", "2 % above", "between 4.8 % below and 3.6 % above"."""
+    if high < 0:
+        return f"{span(-high, -low, fmt)} {unit} below".replace("  ", " ")
+    if low > 0:
+        return f"{span(low, high, fmt)} {unit} above".replace("  ", " ")
+    return f"between {fmt.format(-low)} {unit} below and {fmt.format(high)} {unit} above".replace("  ", " ")
