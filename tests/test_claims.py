@@ -272,3 +272,8 @@ def test_signed_span_says_below_above_or_both():
     assert claims.signed_span(-14.4, -9.1) == "9–14 % below"
     assert claims.signed_span(2.1, 2.4) == "2 % above"
     assert claims.signed_span(-4.8, 3.6, "{:.1f}") == "between 4.8 % below and 3.6 % above"
+
+
+def test_listing_takes_labels_as_well_as_numbers():
+    assert claims.listing(["M_s lower", "k_b upper"], "{}") == "M_s lower and k_b upper"
+    assert claims.listing(np.array([150.0, 155.0])) == "150 and 155"

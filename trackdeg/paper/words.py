@@ -65,7 +65,8 @@ def span(low: float, high: float, fmt: str = "{:.0f}", sep: str = "–") -> str:
 
 def listing(values, fmt: str = "{:g}", empty: str = "none") -> str:
     """"80, 85 and 90" from values, or ``empty`` when there are none."""
-    items = [fmt.format(v) for v in np.atleast_1d(np.asarray(values, float))]
+    values = list(values) if isinstance(values, (list, tuple)) else np.atleast_1d(np.asarray(values)).tolist()
+    items = [fmt.format(v) for v in values]
     if not items:
         return empty
     return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
