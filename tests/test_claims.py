@@ -277,3 +277,11 @@ def test_signed_span_says_below_above_or_both():
 def test_listing_takes_labels_as_well_as_numbers():
     assert claims.listing(["M_s lower", "k_b upper"], "{}") == "M_s lower and k_b upper"
     assert claims.listing(np.array([150.0, 155.0])) == "150 and 155"
+
+
+def test_peak_speed_is_the_largest_value_refined_or_the_end():
+    x = np.linspace(0.0, 10.0, 11)
+    rising = np.array([0, 1, 3, 1, 0, 2, 4, 6, 8, 9, 10.0])  # a bump, but the largest value at the end
+    peaked = np.array([0, 1, 5, 9, 5, 1, 0, 0, 0, 0, 0.0])   # symmetric peak at x = 3
+    da = xr.DataArray(np.array([rising, peaked]), dims=("case", "speed"), coords={"speed": x})
+    np.testing.assert_allclose(measures.peak_speed(da).values, [10.0, 3.0])

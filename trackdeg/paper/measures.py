@@ -239,10 +239,11 @@ def peak_speeds(da: xr.DataArray, dim: str = "speed"):
 
 
 def peak_speed(da: xr.DataArray, dim: str = "speed") -> xr.DataArray:
-    """Abscissa of the highest maximum along ``dim``, for every other index.
+    """Abscissa of the largest value along ``dim``, for every other index.
 
-    The highest interior local maximum (parabola-refined, as :func:`peak_speeds`);
-    where the curve has none (monotonic), the end where it is largest.
+    Where the largest value is interior it is refined by the parabola of
+    :func:`peak_speeds`; where it sits at an end of the range (a monotonic
+    curve), that end.
 
     Returns
     -------
@@ -252,8 +253,11 @@ def peak_speed(da: xr.DataArray, dim: str = "speed") -> xr.DataArray:
     x = np.asarray(da[dim], float)
 
     def highest(y):
-        pos, _ = _local_maxima(x, y)
-        return pos[0] if pos.size else x[int(np.argmax(y))]
+        k = int(np.argmax(y))
+        if k in (0, y.size - 1):
+            return x[k]
+        pos, _ = _local_maxima(x[k - 1:k + 2], y[k - 1:k + 2])
+        return pos[0] if pos.size else x[k]
 
     out = xr.apply_ufunc(highest, da, input_core_dims=[[dim]], vectorize=True)
     out = out.drop_vars([c for c in out.coords if dim in da[c].dims and c != dim], errors="ignore")
