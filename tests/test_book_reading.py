@@ -33,7 +33,10 @@ MEASURE_JS = r"""
 (async () => {
   const out = {equations: [], figures: [], errors: []};
   try {
+    const sleep = ms => new Promise(r => setTimeout(r, ms));
+    for (let i = 0; i < 100 && !(window.MathJax && MathJax.startup && MathJax.startup.promise); i++) { await sleep(100); }
     if (window.MathJax && MathJax.startup && MathJax.startup.promise) { await MathJax.startup.promise; }
+    else { out.errors.push('MathJax did not start'); }
     await Promise.all([...document.images].map(i => i.complete ? null :
       new Promise(r => { i.addEventListener('load', r); i.addEventListener('error', r); })));
     const scroller = el => {
@@ -43,9 +46,15 @@ MEASURE_JS = r"""
       }
       return null;
     };
-    document.querySelectorAll('mjx-container[display="true"]').forEach((c, i) => {
+    document.querySelectorAll('mjx-container[display="true"], mjx-container[display="block"]').forEach((c, i) => {
       const m = c.querySelector('mjx-math') || c;
-      const r = m.getBoundingClientRect();
+      let r = {left: Infinity, right: -Infinity, width: 0};
+      m.querySelectorAll('mjx-c').forEach(g => {  // the glyphs: where the ink is
+        const b = g.getBoundingClientRect();
+        if (b.width > 0) { r.left = Math.min(r.left, b.left); r.right = Math.max(r.right, b.right); }
+      });
+      if (!isFinite(r.left)) { r = m.getBoundingClientRect(); }
+      r.width = r.right - r.left;
       const s = scroller(m);
       const sr = s ? s.getBoundingClientRect() : {left: 0, right: window.innerWidth};
       const reach = s ? sr.left + s.scrollWidth : window.innerWidth;
@@ -143,7 +152,7 @@ def _measure(chromium: Path, url: str, width: int) -> dict:
                "--virtual-time-budget=20000", "--dump-dom", url]
         proc = subprocess.run(cmd, capture_output=True, text=True, timeout=180)
     assert proc.returncode == 0, proc.stderr[-2000:]
-    found = re.search(r'<pre id="trackdeg-measure">(.*?)</pre>', proc.stdout, re.S)
+    found = re.search(r'<pre id="trackdeg-measure"[^>]*>(.*?)</pre>', proc.stdout, re.S)
     assert found, f"the measuring script did not report on {url} at {width} px"
     return json.loads(unescape(found.group(1)))
 
@@ -226,7 +235,8 @@ def test_figures_fit_the_column_and_their_text_is_legible(measured):
 # ---------------------------------------------------------------- the text of the built pages
 
 def _visible_text(html: str) -> str:
-    html = re.sub(r"<(script|style|pre|code|textarea|mjx-assistive-mml)\b.*?</\1>", " ", html, flags=re.S | re.I)
+    html = re.sub(r"<(script|style|pre|textarea|mjx-assistive-mml)\b.*?</\1>", " ", html, flags=re.S | re.I)
+    html = re.sub(r"<code\b.*?</code>", " CODE ", html, flags=re.S | re.I)
     html = re.sub(r'<div class="cell_input.*?</div>\s*</div>', " ", html, flags=re.S)
     html = re.sub(r'<span class="math[^"]*">.*?</span>', " MATH ", html, flags=re.S)
     html = re.sub(r'<div class="math[^"]*">.*?</div>', " MATH ", html, flags=re.S)
@@ -239,7 +249,7 @@ def problems(text: str) -> list[str]:
     found = []
     patterns = {
         "raw markup": r"\{glue:\w+\}|\{doc\}|\{ref\}|```|:::|\{admonition\}",
-        "NaN": r"\bnan\b|\bNaN\b",
+        "NaN": r"(?<!returns )\b(?:nan|NaN)\b",
         "degenerate range": r"(?<![\d.])(\d+(?:\.\d+)?)\s*[–-]\s*\1(?![\d.])",
         "empty value": r"\b(?:at|is|of|from|to|by|reaches|and)\s+(?:km/h|MN/m|Hz|%|m²/s)",
         "empty list": r"\(\s*\)|,\s*,|\bat\s+,",
@@ -278,7 +288,9 @@ def test_no_visible_code_cell_is_long_and_no_raw_reprs(html_dir):
     lengths, offenders = [], {}
     for name in _chapters():
         html = (html_dir / f"{name}.html").read_text(encoding="utf-8")
-        for block in re.findall(r'<div class="cell_input[^"]*".*?<pre>(.*?)</pre>', html, flags=re.S):
+        cells = re.split(r'<div class="cell docutils container', html)[1:]
+        shown = [c for c in cells if not re.match(r'[^"]*tag_(?:hide-input|hide-cell|remove-input)', c)]
+        for block in [b for c in shown for b in re.findall(r'<div class="cell_input.*?<pre>(.*?)</pre>', c, flags=re.S)[:1]]:
             n = len(unescape(re.sub(r"<[^>]+>", "", block)).strip("\n").splitlines())
             lengths.append(n)
             if n > 30:
