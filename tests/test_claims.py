@@ -1,4 +1,4 @@
-"""Tests of trackdeg.claims on small synthetic Datasets with known answers.
+"""Tests of trackdeg.paper.claims, measures, tables and words on small synthetic Datasets with known answers.
 
 None of these touch the physics: the Datasets are built by hand with the
 layout of trackdeg.one_at_a_time / parameter_grid (speed in m/s along

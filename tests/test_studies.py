@@ -1,4 +1,4 @@
-"""Tests for trackdeg.studies (helpers of the "model" and "stiffness" chapters)."""
+"""Tests for trackdeg.paper.studies (helpers of the "model" and "stiffness" chapters)."""
 
 from __future__ import annotations
 
