@@ -10,4 +10,5 @@ chapters:
   - file: book/beyond_linear
   - file: book/verification
   - file: book/notes
+  - file: book/glossary
   - file: book/api
