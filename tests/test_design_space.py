@@ -18,7 +18,8 @@ from trackdeg.io import load_results
 from trackdeg.sweeps import executors, parts_directory
 
 
-RTOL = 1e-12  # not bitwise: summation order may depend on memory alignment
+RTOL = 1e-8  # not bitwise: the quadrature panels end at poles that move with the last bit of the speed
+# (140 km/h given as 140 / 3.6 or as 140 * (1 / 3.6)), which moves results by up to ~1e-9
 
 
 def single(speed, outputs=("energy_per_unit_damping",), numerics=td.DEFAULT_NUMERICS, **values):
@@ -46,7 +47,7 @@ def test_grid_equals_single_cases():
                 np.testing.assert_allclose(got[0], want[0], rtol=RTOL)
                 # the stiffnesses go through an ill-conditioned static solve (eq 51), whose last
                 # ~5 digits depend on the memory layout of the operands
-                np.testing.assert_allclose(got[1:], want[1:], rtol=1e-9)
+                np.testing.assert_allclose(got[1:], want[1:], rtol=RTOL)
     # the published single-case API agrees as well
     t, w = td.with_parameters(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, ballast_stiffness=30e6, pad_stiffness=100e6,
                               sleeper_mass=100.0)

@@ -36,7 +36,7 @@ def test_parameter_grid_is_labelled():
     grid = td.parameter_grid(name="ballast_stiffness", values=[30e6, 120e6], speeds=SPEEDS)
     assert grid.energy_per_unit_damping.dims == ("ballast_stiffness", "speed")
     assert grid.energy_per_unit_damping.attrs["units"] == "m2 s-1"
-    assert grid.ballast_stiffness.attrs["units"] == "N/m"
+    assert grid.ballast_stiffness.attrs["units"] == "N m-1"
 
 
 def test_one_at_a_time_is_built_around_the_given_track():
@@ -45,7 +45,7 @@ def test_one_at_a_time_is_built_around_the_given_track():
     ds = td.one_at_a_time(track, wheel, SPEEDS[:1])
     lower, _, upper = td.TABLE1["ballast_stiffness"]
     assert ds.value.sel(parameter="ballast_stiffness").values.tolist() == [lower, 100e6, upper]
-    assert ds.value.sel(parameter="sleeper_spacing", level="nominal") == 0.65
+    assert td.level_values(ds, "sleeper_spacing").sel(level="nominal") == 0.65
     nominal = td.energy_per_unit_damping(td.solve(track, wheel, SPEEDS[0]))
     for p in ds.parameter.values:   # every row's nominal level is the given design
         assert float(ds.energy_per_unit_damping.sel(parameter=p, level="nominal")[0]) == pytest.approx(nominal,

@@ -146,7 +146,7 @@ def _supercritical_grid():
 def test_unsolvable_case_named_before_any_work(tmp_path):
     store = tmp_path / "s.nc"
     grid = _supercritical_grid()
-    with pytest.raises(ValueError, match=r"case 3 of 4 \(speed_kmh = .* km/h, ballast_stiffness = 2e\+06 N/m\)"
+    with pytest.raises(ValueError, match=r"case 3 of 4 \(speed_kmh = .* km/h, ballast_stiffness = 2e\+06 N m-1\)"
                                          r".*critical speed .* km/h"):
         td.sweep(store=store, client="serial", chunk_size=1, progress=False, **grid)
     assert not list(parts_of(store).glob("chunk-*")) and not store.exists()

@@ -42,7 +42,7 @@ from .stiffness import dynamic_stiffness, dynamic_stiffness_variation, static_de
 from .supports import sleeper_transfer, support_stiffness
 from .transient import (BallastTransition, HarmonicIrregularity, RandomIrregularity, TransientNumerics,
                         solve_transient)
-from .sweeps import (LEVELS, design_factors, design_sobol, design_variants, evaluate, one_at_a_time,
+from .sweeps import (LEVELS, design_factors, design_sobol, design_variants, evaluate, level_values, one_at_a_time,
                      parameter_grid, sobol, sobol_indices, speed_sweep, sweep)
 
 __version__ = _installed_version()

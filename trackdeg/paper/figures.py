@@ -37,15 +37,17 @@ def plot_levels(ax, ds, parameter, variable="energy_per_unit_damping", scale=1e4
     intermediate level that Table 1 also lists). Values are labelled in the
     display unit of :data:`trackdeg.paper.tables.SYMBOLS`.
     """
+    from ..sweeps import level_values
     from .tables import SYMBOLS, display
 
     sub = ds.sel(parameter=parameter)
     key = "bending_stiffness" if parameter == "rail_profile" else parameter
     unit = SYMBOLS[key][2]
-    nominal = float(sub.value.sel(level="nominal"))
+    values = level_values(ds, parameter)
+    nominal = float(values.sel(level="nominal"))
     curves = []
     for level in sub.level.values:
-        value = float(sub.value.sel(level=level))
+        value = float(values.sel(level=level))
         if level != "nominal" and value == nominal:
             continue
         curves.append((value, str(level), sub[variable].sel(level=level), LEVEL_STYLE[str(level)]))

@@ -13,7 +13,7 @@ import numpy as np
 import xarray as xr
 
 from ..moving import DEFAULT_NUMERICS, Numerics
-from ..parameters import NOMINAL_TRACK, NOMINAL_WHEEL, TABLE1, UNITS, Track, Wheel, parameters_dict, \
+from ..parameters import NOMINAL_TRACK, NOMINAL_WHEEL, PARAMETERS, TABLE1, UNITS, Track, Wheel, parameters_dict, \
     rail_profile, with_parameters
 from .cases import STIFFNESS_OUTPUTS, SWEEP_OUTPUTS
 from .engine import sweep
@@ -80,9 +80,9 @@ def one_at_a_time(track: Track = NOMINAL_TRACK, wheel: Wheel = NOMINAL_WHEEL, sp
     The nominal level of every row is ``track`` and ``wheel`` as given; the
     lower and upper levels are Table 1's (see :func:`design_variants`). Each
     distinct design is solved once. Returns a Dataset with dimensions
-    (``parameter``, ``level``, ``speed``) and a variable ``value`` giving the
-    parameter value at each level (SI; for the rail profile, its bending
-    stiffness); the attributes are the given design's parameters.
+    (``parameter``, ``level``, ``speed``) and one variable ``value_<parameter>``
+    per row giving the parameter value at each level (SI, with its own unit; for
+    the rail profile, its bending stiffness); read it with :func:`level_values`; the attributes are the given design's parameters.
     """
     variants = design_variants(track, wheel, table)
     params = [[parameters_dict(*variants[p][lvl]) for lvl in LEVELS] for p in variants]
@@ -96,9 +96,11 @@ def one_at_a_time(track: Track = NOMINAL_TRACK, wheel: Wheel = NOMINAL_WHEEL, sp
     index = np.array([[designs.index(tuple(row[k] for k in columns)) for row in levels] for levels in params])
     data = {name: (("parameter", "level", "speed"), var.values[index], var.attrs)
             for name, var in runs.data_vars.items()}
-    keys = ["bending_stiffness" if p == "rail_profile" else p for p in variants]
-    data["value"] = (("parameter", "level"), np.array([[row[k] for row in levels] for k, levels in zip(keys, params)]),
-                     {"units": "SI (see parameter)", "long_name": "parameter value at each level"})
+    for p, levels in zip(variants, params):
+        key = _value_key(p)
+        info = PARAMETERS[key]
+        data[f"value_{p}"] = ("level", np.array([row[key] for row in levels]),
+                              {"units": info.units, "long_name": f"{info.long_name} at each level of {p}"})
     coords = {"parameter": ("parameter", list(variants), {"long_name": "design parameter varied", "units": "1"}),
               "level": ("level", list(LEVELS), {"long_name": "level: Table 1 lower and upper, nominal = the "
                                                 "design given", "units": "1"}),
@@ -106,6 +108,24 @@ def one_at_a_time(track: Track = NOMINAL_TRACK, wheel: Wheel = NOMINAL_WHEEL, sp
     attrs = _attrs(track, wheel, beam, numerics, nominal_level="the design given: these attributes "
                    f"(track {track.name!r}); lower and upper levels from Table 1")
     return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def _value_key(parameter: str) -> str:
+    """The Track/Wheel field that gives a one-at-a-time row's value (the rail profile: its EI)."""
+    return "bending_stiffness" if parameter == "rail_profile" else parameter
+
+
+def level_values(ds: xr.Dataset, parameter: str) -> xr.DataArray:
+    """The values of ``parameter`` at each level of a :func:`one_at_a_time` result (SI units).
+
+    Each row of the study has its own variable ``value_<parameter>`` (its own unit); the rail
+    profile's row gives the bending stiffness EI of each profile [N m2].
+    """
+    name = f"value_{parameter}"
+    if name not in ds:
+        rows = sorted(str(v)[len("value_"):] for v in ds.data_vars if str(v).startswith("value_"))
+        raise ValueError(f"no one-at-a-time row {parameter!r} in this dataset; rows: {rows}")
+    return ds[name]
 
 
 def parameter_grid(track: Track = NOMINAL_TRACK, wheel: Wheel = NOMINAL_WHEEL, name="ballast_stiffness",

@@ -308,13 +308,13 @@ def design_sobol(track: Track = NOMINAL_TRACK, wheel: Wheel = NOMINAL_WHEEL, *, 
                                                  f"({f.scale} between {f.lower:g} and {f.upper:g} {f.units})"})
                for j, f in enumerate(factors)}
     runs_ds = ds[[output, "error_estimate"]].assign_coords(ucoords)
-    fvars = {"factor_lower": ("factor", [f.lower for f in factors], {"units": "SI (see factor_units)",
-                                                                     "long_name": "lower bound of the factor"}),
-             "factor_upper": ("factor", [f.upper for f in factors], {"units": "SI (see factor_units)",
-                                                                     "long_name": "upper bound of the factor"}),
-             "factor_scale": ("factor", [f.scale for f in factors], {"units": "1", "long_name": "sampling scale"}),
-             "factor_units": ("factor", [f.units for f in factors], {"units": "1", "long_name": "units of the factor"})}
+    fvars = {f"bounds_{f.name}": ("bound", [f.lower, f.upper],
+                                  {"units": f.units, "long_name": f"sampled range of {f.long_name or f.name}"})
+             for f in factors}
+    fvars["factor_scale"] = ("factor", [f.scale for f in factors], {"units": "1", "long_name": "sampling scale"})
+    fvars["factor_units"] = ("factor", [f.units for f in factors], {"units": "1", "long_name": "units of the factor"})
     out = xr.merge([indices, runs_ds], combine_attrs="override").assign(fvars)
+    out = out.assign_coords(bound=("bound", ["lower", "upper"], {"units": "1", "long_name": "end of the range"}))
     out.attrs = {**ds.attrs, **indices.attrs, "output": output}
     out.attrs.pop("sweep_signature", None)
     return out
