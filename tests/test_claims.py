@@ -31,8 +31,8 @@ def _oat(factors: dict, values: dict | None = None) -> xr.Dataset:
     ds = xr.Dataset(
         {"energy_per_unit_damping": (("parameter", "level", "speed"), data,
                                      {"units": "m2 s-1", "long_name": "E_b/c_b"}),
-         "value": (("parameter", "level"), np.array([values[n] for n in names], float),
-                   {"units": "SI", "long_name": "parameter value"})},
+         **{f"value_{n}": ("level", np.array(values[n], float), {"units": "1", "long_name": n})
+            for n in names}},
         coords={**_speed_coords(), "parameter": ("parameter", names), "level": ("level", LEVELS)})
     return ds
 
@@ -238,7 +238,7 @@ def _synthetic_study(kb_factor_300=7.5):
               "wheel_mass": (600, 900, 1200), "sleeper_mass": (50, 142.5, 202), "pad_damping": (20e3, 30e3, 1970e3)}
     coords = _speed_coords(kmh)
     oat = xr.Dataset({"energy_per_unit_damping": (("parameter", "level", "speed"), data),
-                      "value": (("parameter", "level"), np.array([values[n] for n in names], float))},
+                      **{f"value_{n}": ("level", np.array(values[n], float)) for n in names}},
                      coords={**coords, "parameter": names, "level": LEVELS})
     timo = xr.DataArray(base * 1.2, dims="speed", coords=coords)
     euler = xr.DataArray(base, dims="speed", coords=coords)

@@ -44,7 +44,8 @@ def test_one_at_a_time_is_built_around_the_given_track():
                                       sleeper_spacing=0.65)
     ds = td.one_at_a_time(track, wheel, SPEEDS[:1])
     lower, _, upper = td.TABLE1["ballast_stiffness"]
-    assert ds.value.sel(parameter="ballast_stiffness").values.tolist() == [lower, 100e6, upper]
+    assert td.level_values(ds, "ballast_stiffness").values.tolist() == [lower, 100e6, upper]
+    assert td.level_values(ds, "ballast_stiffness").attrs["units"] == "N m-1"
     assert td.level_values(ds, "sleeper_spacing").sel(level="nominal") == 0.65
     nominal = td.energy_per_unit_damping(td.solve(track, wheel, SPEEDS[0]))
     for p in ds.parameter.values:   # every row's nominal level is the given design

@@ -14,6 +14,8 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+from ..sweeps import level_values
+
 KMH = 1 / 3.6
 """One km/h in m/s."""
 
@@ -268,14 +270,14 @@ def peak_speed(da: xr.DataArray, dim: str = "speed") -> xr.DataArray:
 def trend(ds: xr.Dataset, parameter: str, variable: str = ENERGY) -> xr.DataArray:
     """Sign of the change of ``variable`` from the smallest to the largest parameter value.
 
-    The levels are ordered by the Dataset's ``value`` (a level repeating the
+    The levels are ordered by the row's values (:func:`trackdeg.level_values`; a level repeating the
     nominal value, like the pad stiffness whose upper and nominal values are
     both 1000 MN/m, is fine: the extreme values are compared).
 
     Parameters
     ----------
     ds : xarray.Dataset
-        A one-at-a-time study with the variable ``value`` (parameter, level).
+        A one-at-a-time study (:func:`trackdeg.one_at_a_time`).
     parameter : str
     variable : str
 
@@ -286,7 +288,7 @@ def trend(ds: xr.Dataset, parameter: str, variable: str = ENERGY) -> xr.DataArra
         decreases, 0 where equal; along ``speed``.
     """
     sub = ds.sel(parameter=parameter)
-    values = np.asarray(sub["value"].values, float)
+    values = np.asarray(level_values(ds, parameter).values, float)
     lo, hi = sub["level"].values[np.argmin(values)], sub["level"].values[np.argmax(values)]
     diff = sub[variable].sel(level=hi, drop=True) - sub[variable].sel(level=lo, drop=True)
     return xr.DataArray(np.sign(diff.values).astype(int), dims=diff.dims, coords=diff.coords,
