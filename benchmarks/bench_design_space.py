@@ -96,8 +96,9 @@ def main(argv=None) -> int:
                    help="only the solving thread's CPU time and page faults, in-process and in one worker")
     args = p.parse_args(argv)
 
-    import trackdeg as td
     from distributed import Client, LocalCluster
+
+    import trackdeg as td
     from trackdeg.sweeps import sensitivity as se
 
     factors = se.design_factors()

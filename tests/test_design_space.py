@@ -17,7 +17,6 @@ from trackdeg import cli
 from trackdeg.io import load_results
 from trackdeg.sweeps import executors, parts_directory
 
-
 RTOL = 1e-8  # not bitwise: the quadrature panels end at poles that move with the last bit of the speed
 # (140 km/h given as 140 / 3.6 or as 140 * (1 / 3.6)), which moves results by up to ~1e-9
 

@@ -6,9 +6,18 @@ import numpy as np
 import pytest
 
 import trackdeg as td
-from trackdeg.transient import (CI_TRANSIENT, BallastTransition, HarmonicIrregularity, RandomIrregularity,
-                                TransientNumerics, build_mesh, clamped_flexibility, element_matrices,
-                                hertz_coefficient, solve_transient)
+from trackdeg.transient import (
+    CI_TRANSIENT,
+    BallastTransition,
+    HarmonicIrregularity,
+    RandomIrregularity,
+    TransientNumerics,
+    build_mesh,
+    clamped_flexibility,
+    element_matrices,
+    hertz_coefficient,
+    solve_transient,
+)
 
 TRACK, WHEEL = td.NOMINAL_TRACK, td.NOMINAL_WHEEL
 

@@ -40,10 +40,21 @@ from .rail import beam_operator, critical_speed, greens_function
 from .receptance import first_resonance, pinned_pinned_closed_form, pinned_pinned_frequency, receptance
 from .stiffness import dynamic_stiffness, dynamic_stiffness_variation, static_deflection, static_stiffness
 from .supports import sleeper_transfer, support_stiffness
-from .transient import (BallastTransition, HarmonicIrregularity, RandomIrregularity, TransientNumerics,
-                        solve_transient)
-from .sweeps import (LEVELS, design_factors, design_sobol, design_variants, evaluate, level_values, one_at_a_time,
-                     parameter_grid, sobol, sobol_indices, speed_sweep, sweep)
+from .sweeps import (
+    LEVELS,
+    design_factors,
+    design_sobol,
+    design_variants,
+    evaluate,
+    level_values,
+    one_at_a_time,
+    parameter_grid,
+    sobol,
+    sobol_indices,
+    speed_sweep,
+    sweep,
+)
+from .transient import BallastTransition, HarmonicIrregularity, RandomIrregularity, TransientNumerics, solve_transient
 
 __version__ = _installed_version()
 """The installed version (setuptools-scm); :func:`version_info` gives the running code's,

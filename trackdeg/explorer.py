@@ -15,7 +15,17 @@ import json
 import numpy as np
 import xarray as xr
 
-from . import DEFAULT_NUMERICS, NOMINAL_TRACK, NOMINAL_WHEEL, Numerics, Track, Wheel, first_resonance, sweep, with_parameters
+from . import (
+    DEFAULT_NUMERICS,
+    NOMINAL_TRACK,
+    NOMINAL_WHEEL,
+    Numerics,
+    Track,
+    Wheel,
+    first_resonance,
+    sweep,
+    with_parameters,
+)
 
 EXPLORER_LEVELS = {
     "ballast_stiffness": (30e6, 50e6, 100e6, 200e6),

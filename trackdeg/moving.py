@@ -132,7 +132,7 @@ class Numerics:
         wanted = math.ceil(self.max_frequency * sleeper_spacing / speed)
         return min(max(self.min_harmonics, wanted), max(self.max_harmonics, self.min_harmonics))
 
-    def doubled(self) -> "Numerics":
+    def doubled(self) -> Numerics:
         """Every truncation doubled (for convergence checks)."""
         return dataclasses.replace(
             self, harmonics=None if self.harmonics is None else 2 * self.harmonics,

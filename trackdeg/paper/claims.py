@@ -17,8 +17,18 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import measures as ms
-from .words import (AGREES, DIFFERS, INCONCLUSIVE, except_phrase, listing, share_word, signed_span,  # noqa: F401
-                    span, summary, trend_word)
+from .words import (  # noqa: F401
+    AGREES,
+    DIFFERS,
+    INCONCLUSIVE,
+    except_phrase,
+    listing,
+    share_word,
+    signed_span,
+    span,
+    summary,
+    trend_word,
+)
 
 TESTS = ("within", "overlaps", "below", "at_least", "holds")
 

@@ -20,10 +20,10 @@ from scipy.optimize import minimize_scalar
 from ..energy import energy_per_unit_damping
 from ..moving import DEFAULT_NUMERICS, Numerics, Solution, solve
 from ..parameters import Track, Wheel
-from ..sweeps import design_variants
 from ..rail import check_beam
 from ..receptance import DEFAULT_SLEEPERS, first_resonance, receptance
 from ..stiffness import dynamic_stiffness
+from ..sweeps import design_variants
 
 __all__ = ["harmonics_convergence", "doubling_check", "history_dataset", "receptance_dataset",
            "peak_frequency", "beam_on_elastic_foundation_stiffness",

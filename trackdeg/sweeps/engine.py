@@ -24,7 +24,7 @@ import xarray as xr
 
 from ..moving import DEFAULT_NUMERICS, ConvergenceWarning, Numerics
 from ..parameters import NOMINAL_TRACK, NOMINAL_WHEEL, Track, Wheel
-from .cases import FAILED, NOT_CONVERGED, ChunkResult, CaseError, code_fingerprint
+from .cases import FAILED, NOT_CONVERGED, CaseError, ChunkResult, code_fingerprint
 from .executors import client_for, progress_bar, run_dask, run_serial
 from .plan import Plan, build_plan, dataset, unsolvable
 from .store import Store, version

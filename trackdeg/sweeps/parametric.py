@@ -6,15 +6,25 @@ progress bar) and a reshaping of its labelled result.
 
 from __future__ import annotations
 
-import json
 import dataclasses
+import json
 
 import numpy as np
 import xarray as xr
 
 from ..moving import DEFAULT_NUMERICS, Numerics
-from ..parameters import NOMINAL_TRACK, NOMINAL_WHEEL, PARAMETERS, TABLE1, UNITS, Track, Wheel, parameters_dict, \
-    rail_profile, with_parameters
+from ..parameters import (
+    NOMINAL_TRACK,
+    NOMINAL_WHEEL,
+    PARAMETERS,
+    TABLE1,
+    UNITS,
+    Track,
+    Wheel,
+    parameters_dict,
+    rail_profile,
+    with_parameters,
+)
 from .cases import STIFFNESS_OUTPUTS, SWEEP_OUTPUTS
 from .engine import sweep
 from .labels import speed_values

@@ -9,12 +9,36 @@ track it re-verifies the frequency-domain results independently.
 """
 
 from .irregularity import HarmonicIrregularity, RandomIrregularity, fra_psd
-from .model import BallastTransition, HangingSleeper, Mesh, build_mesh, clamped_flexibility, element_matrices, shape_functions
-from .solver import (CI_TRANSIENT, CONTACTS, DEFAULT_TRANSIENT, TransientNumerics, TransientSolution,
-                     check_transient, hertz_coefficient, solve_transient)
-
-from .studies import (RAILFE_CSV, compare_domains, contact_laws, convergence, design_ranking,
-                      irregularity_sweep, railfe_figures, railfe_limitations, transition_profiles)
+from .model import (
+    BallastTransition,
+    HangingSleeper,
+    Mesh,
+    build_mesh,
+    clamped_flexibility,
+    element_matrices,
+    shape_functions,
+)
+from .solver import (
+    CI_TRANSIENT,
+    CONTACTS,
+    DEFAULT_TRANSIENT,
+    TransientNumerics,
+    TransientSolution,
+    check_transient,
+    hertz_coefficient,
+    solve_transient,
+)
+from .studies import (
+    RAILFE_CSV,
+    compare_domains,
+    contact_laws,
+    convergence,
+    design_ranking,
+    irregularity_sweep,
+    railfe_figures,
+    railfe_limitations,
+    transition_profiles,
+)
 
 __all__ = ["HangingSleeper", "RAILFE_CSV", "compare_domains", "contact_laws", "convergence", "design_ranking",
            "irregularity_sweep", "railfe_figures", "railfe_limitations", "transition_profiles", "HarmonicIrregularity", "RandomIrregularity", "fra_psd", "BallastTransition", "Mesh",
