@@ -165,7 +165,8 @@ def main(argv=None) -> int:
     million = 65536 * (2 * k + 2)  # Saltelli sample with second order, N = 2^16
     print(f"\nDesign-space sweep benchmark: {n} cases (Saltelli rows of the {k} Table 1 factors) at "
           f"{args.speed_kmh:g} km/h")
-    print(f"| run | cores | wall (s) | cases/s | CPU ms/case | minor faults/case | 1M-case Sobol ({million:,} runs), h |")
+    print("| run | cores | wall (s) | cases/s | CPU ms/case | minor faults/case | "
+          f"1M-case Sobol ({million:,} runs), h |")
     print("|---|---|---|---|---|---|---|")
     for label, cores, wall, rate, cpu, faults in rows:
         c = "" if cpu is None else f"{1e3 * cpu / n:.1f}"

@@ -52,7 +52,7 @@ def main():
     for beam in ("timoshenko", "euler"):
         for kmh in (20, 80, 140, 300):
             sol = td.solve(track, wheel, kmh / 3.6, beam=beam, warn=False)
-            t = cpu_time(lambda: evaluation(track, wheel, kmh / 3.6, beam))
+            t = cpu_time(lambda kmh=kmh, beam=beam: evaluation(track, wheel, kmh / 3.6, beam))
             print(f"{kmh:>10} {beam:>11} {sol.harmonic_index.size // 2:>4} {sol.xi.size:>6} {1e3 * t:>8.2f}")
     speeds = np.linspace(0, 300, 300) / 3.6
     sweep = cpu_time(lambda: [evaluation(track, wheel, v) for v in speeds], repeat=3, inner=1)

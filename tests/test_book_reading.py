@@ -34,7 +34,9 @@ MEASURE_JS = r"""
   const out = {equations: [], figures: [], errors: []};
   try {
     const sleep = ms => new Promise(r => setTimeout(r, ms));
-    for (let i = 0; i < 100 && !(window.MathJax && MathJax.startup && MathJax.startup.promise); i++) { await sleep(100); }
+    for (let i = 0; i < 100 && !(window.MathJax && MathJax.startup && MathJax.startup.promise); i++) {
+      await sleep(100);
+    }
     if (window.MathJax && MathJax.startup && MathJax.startup.promise) { await MathJax.startup.promise; }
     else { out.errors.push('MathJax did not start'); }
     await Promise.all([...document.images].map(i => i.complete ? null :
@@ -290,7 +292,8 @@ def test_no_visible_code_cell_is_long_and_no_raw_reprs(html_dir):
         html = (html_dir / f"{name}.html").read_text(encoding="utf-8")
         cells = re.split(r'<div class="cell docutils container', html)[1:]
         shown = [c for c in cells if not re.match(r'[^"]*tag_(?:hide-input|hide-cell|remove-input)', c)]
-        for block in [b for c in shown for b in re.findall(r'<div class="cell_input.*?<pre>(.*?)</pre>', c, flags=re.S)[:1]]:
+        blocks = [b for c in shown for b in re.findall(r'<div class="cell_input.*?<pre>(.*?)</pre>', c, flags=re.S)[:1]]
+        for block in blocks:
             n = len(unescape(re.sub(r"<[^>]+>", "", block)).strip("\n").splitlines())
             lengths.append(n)
             if n > 30:

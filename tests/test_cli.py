@@ -67,7 +67,8 @@ def test_numerics_can_be_set():
     numerics = td.Numerics(max_frequency=3000.0, min_harmonics=40)
     expected = td.energy_per_unit_damping(td.solve(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, 20 / 3.6, numerics=numerics))
     assert json.loads(out.stdout)["energy_per_unit_damping"][0] == pytest.approx(expected, rel=1e-12)
-    for bad, message in ((["--numerics", "fast"], "NAME=VALUE"), (["--numerics", "panels_per_zone=0"], "panels_per_zone"),
+    for bad, message in ((["--numerics", "fast"], "NAME=VALUE"),
+                         (["--numerics", "panels_per_zone=0"], "panels_per_zone"),
                          (["--numerics", "tolerance=x"], "tolerance")):
         out = _run("energy", "--speed-kmh", "20", *bad)
         assert out.returncode == 2 and message in out.stderr and "Traceback" not in out.stderr

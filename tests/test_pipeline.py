@@ -75,7 +75,8 @@ def test_track_fields_at_top_level_fold_into_overrides(driver):
 
 
 @pytest.mark.parametrize(("params", "message"), [
-    ({"overrides": {"ballast_stifness": 1e8}}, "unknown track/wheel field.*'ballast_stifness'.*valid: .*ballast_stiffness"),
+    ({"overrides": {"ballast_stifness": 1e8}},
+     "unknown track/wheel field.*'ballast_stifness'.*valid: .*ballast_stiffness"),
     ({"ballast_stiffness": -1e6}, "ballast_stiffness.*out of range"),
     ({"ballast_stiffness": "1e8"}, "ballast_stiffness must be a float"),
     ({"ballast_stiffness": True}, "ballast_stiffness must be a float"),
@@ -205,7 +206,8 @@ def test_make_chapter_passes_names_without_a_shell(root, tmp_path):
                               capture_output=True, text=True, timeout=600)
         assert proc.returncode != 0
         assert "no notebook chapter named" in proc.stderr
-    proc = subprocess.run(["make", "--no-print-directory", "chapter", "NAME=model", f"PARAMS={tmp_path}/x'$(touch {pwned})'.yaml"],
+    proc = subprocess.run(["make", "--no-print-directory", "chapter", "NAME=model",
+                           f"PARAMS={tmp_path}/x'$(touch {pwned})'.yaml"],
                           cwd=root, capture_output=True, text=True, timeout=600)
     assert proc.returncode != 0 and "cannot read parameter file" in proc.stderr
     assert not pwned.exists()

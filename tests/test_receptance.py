@@ -16,7 +16,9 @@ def test_greens_function_equals_numerical_inverse_transform(beam, x):
     # so the integrand is smooth on the real axis; Appendix A's closed form (A.1)-(A.5) must match
     omega = 2 * np.pi * 400.0 * (1 - 0.02j)
     def part(fn):
-        f = lambda k: fn(1 / td.beam_operator(TRACK, beam, k, omega))
+        def f(k):
+            return fn(1 / td.beam_operator(TRACK, beam, k, omega))
+
         near = quad(lambda k: f(k) * np.cos(k * x), 0, 40, points=[2.5, 3.0, 3.5], limit=800,
                     epsabs=0, epsrel=1e-11)[0]
         if x == 0:
@@ -63,7 +65,8 @@ def test_wheel_above_a_sleeper_leaves_the_pinned_pinned_peak():
     f_pp = td.pinned_pinned_frequency(TRACK)
     f = np.linspace(f_pp - 30, f_pp + 30, 61)
     free = np.abs(td.receptance(TRACK, f, "midspan"))
-    apart = np.abs(td.receptance(TRACK, f, "midspan", wheel=td.NOMINAL_WHEEL, wheel_position=-TRACK.sleeper_spacing / 2))
+    apart = np.abs(td.receptance(TRACK, f, "midspan", wheel=td.NOMINAL_WHEEL,
+                                 wheel_position=-TRACK.sleeper_spacing / 2))
     assert abs(f[np.argmax(apart)] - f[np.argmax(free)]) <= 1.0
 
 

@@ -88,7 +88,8 @@ def check_rerun(name: str, out: Path) -> list[str]:
     text = _visible_text(page.read_text(encoding="utf-8"))
     for raw in ("{glue:", "{glue}", ":::", "```", "{admonition}", "{dropdown}"):
         if raw in text:
-            problems.append(f"raw markup {raw!r} on the page: ...{text[max(0, text.index(raw) - 60):text.index(raw) + 60]}...")
+            at = text.index(raw)
+            problems.append(f"raw markup {raw!r} on the page: ...{text[max(0, at - 60):at + 60]}...")
     for match in re.finditer(r"(?<![\d.])(\d+(?:\.\d+)?)\s*[–-]\s*\1(?![\d.])\s*(km/h|Hz|MN/m|%|kN|m\b)", text):
         problems.append(f"degenerate range {match.group(0)!r}")
     for match in re.finditer(r"\b(?:at|of|to|from|is|are|and)\s{2,}(?:km/h|Hz|MN/m|%)", text):

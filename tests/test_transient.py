@@ -32,8 +32,10 @@ def test_timoshenko_element_is_the_exact_static_element():
     h = 0.05
     k, _ = element_matrices(TRACK, "timoshenko", h)
     ei, p = TRACK.bending_stiffness, 12 * TRACK.bending_stiffness / (TRACK.shear_stiffness * h**2)
-    ref = ei / (h**3 * (1 + p)) * np.array([[12, 6 * h, -12, 6 * h], [6 * h, (4 + p) * h**2, -6 * h, (2 - p) * h**2],
-                                             [-12, -6 * h, 12, -6 * h], [6 * h, (2 - p) * h**2, -6 * h, (4 + p) * h**2]])
+    ref = ei / (h**3 * (1 + p)) * np.array([[12, 6 * h, -12, 6 * h],
+                                             [6 * h, (4 + p) * h**2, -6 * h, (2 - p) * h**2],
+                                             [-12, -6 * h, 12, -6 * h],
+                                             [6 * h, (2 - p) * h**2, -6 * h, (4 + p) * h**2]])
     np.testing.assert_allclose(k, ref, rtol=1e-12, atol=1e-9 * np.abs(ref).max())
 
 

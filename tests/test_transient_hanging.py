@@ -40,7 +40,8 @@ def test_a_sleeper_that_never_lands_dissipates_nothing_and_loads_its_neighbours(
     s, base = runs[1.0], runs[None]
     i = np.argmin(np.abs(s.sleeper_x))
     assert s.sleeper_energy_per_unit_damping[i] == 0.0
-    assert np.all(s.sleeper_energy_per_unit_damping[[i - 1, i + 1]] > 1.2 * base.sleeper_energy_per_unit_damping[[i - 1, i + 1]])
+    e, e_base = s.sleeper_energy_per_unit_damping, base.sleeper_energy_per_unit_damping
+    assert np.all(e[[i - 1, i + 1]] > 1.2 * e_base[[i - 1, i + 1]])
     # a small gap lies in between: the sleeper lands, but dissipates less than when supported
     e_small = runs[0.5e-3].sleeper_energy_per_unit_damping[i]
     assert 0 < e_small < base.sleeper_energy_per_unit_damping[i]

@@ -62,7 +62,8 @@ def test_static_stiffness(beam, position):
     x = 0.0 if position == "above_sleeper" else td.NOMINAL_TRACK.sleeper_spacing / 2
     ref = RAILFE[("static_stiffness", beam, position, 0.0)]
     # railFE's Euler rail is emulated by scaling E and G, so allow 0.5 % there
-    assert td.static_stiffness(td.NOMINAL_TRACK, x, beam=beam) == pytest.approx(ref, rel=1e-3 if beam == "timoshenko" else 5e-3)
+    rel = 1e-3 if beam == "timoshenko" else 5e-3
+    assert td.static_stiffness(td.NOMINAL_TRACK, x, beam=beam) == pytest.approx(ref, rel=rel)
 
 
 def test_pinned_pinned_frequency():

@@ -126,7 +126,8 @@ def explorer_html(grid: xr.Dataset, reference: dict | None = None, element_id: s
 
 
 _TEMPLATE = """<div id="__ID__" class="td-explorer" style="font-size:0.9em;max-width:720px">
-<form class="td-controls" style="display:grid;grid-template-columns:13em 1fr 7em;gap:0.2em 0.6em;align-items:center"></form>
+<form class="td-controls"
+ style="display:grid;grid-template-columns:13em 1fr 7em;gap:0.2em 0.6em;align-items:center"></form>
 <svg class="td-plot" viewBox="0 0 720 400" width="100%" role="img" aria-label="E_b/c_b against speed"
  style="background:#fff;border:1px solid #ddd"></svg>
 <p class="td-caption" style="margin:0.3em 0"></p>

@@ -119,7 +119,8 @@ def floquet_sum(track: Track, beam: str, xi, omega):
     of the undamped free rail (:func:`operator_coefficients`), so the sum is
     A_+ f(kappa_+) + A_- f(kappa_-), A_+- = (e kappa_+- + d) / (c2 (kappa_+- - kappa_-+)),
     with the lattice sum f in closed form. Where the poles nearly coincide
-    (their gap below 1e-5 k^2 of the nearest harmonic, omega -> 0) the static limit sum_p (1/(EI k_p^4) + 1/(kAG k_p^2)) is used.
+    (their gap below 1e-5 k^2 of the nearest harmonic, omega -> 0) the static limit
+    sum_p (1/(EI k_p^4) + 1/(kAG k_p^2)) is used.
 
     Parameters
     ----------

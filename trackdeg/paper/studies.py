@@ -305,7 +305,7 @@ def variant_resonances(track: Track, wheel: Wheel, *, position="sleeper", beam="
     """
     variants = design_variants(track, wheel)
     cache, rows = {}, []
-    for name, levels in variants.items():
+    for levels in variants.values():
         row = []
         for lvl in ("lower", "nominal", "upper"):
             key = levels[lvl]

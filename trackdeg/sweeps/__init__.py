@@ -21,7 +21,8 @@ from .store import StoreWarning, parts_directory
 OUTPUTS = VARIABLES
 """Quantities a sweep can return: name -> (units, long_name); ``error_estimate`` is always returned."""
 
-__all__ = ["sweep", "speed_sweep", "one_at_a_time", "level_values", "parameter_grid", "design_variants", "evaluate", "LEVELS",
+__all__ = ["sweep", "speed_sweep", "one_at_a_time", "level_values", "parameter_grid", "design_variants", "evaluate",
+           "LEVELS",
            "VARIABLES", "OUTPUTS", "SWEEP_OUTPUTS", "STIFFNESS_OUTPUTS", "LONG_NAMES", "Factor",
            "design_factors", "design_sobol", "factor_cases", "sobol", "sobol_indices", "sobol_sample",
            "default_chunk_size", "parts_directory", "worker_environment", "StoreWarning"]

@@ -92,7 +92,8 @@ def one_at_a_time(track: Track = NOMINAL_TRACK, wheel: Wheel = NOMINAL_WHEEL, sp
     distinct design is solved once. Returns a Dataset with dimensions
     (``parameter``, ``level``, ``speed``) and one variable ``value_<parameter>``
     per row giving the parameter value at each level (SI, with its own unit; for
-    the rail profile, its bending stiffness); read it with :func:`level_values`; the attributes are the given design's parameters.
+    the rail profile, its bending stiffness); read it with :func:`level_values`; the attributes
+    are the given design's parameters.
     """
     variants = design_variants(track, wheel, table)
     params = [[parameters_dict(*variants[p][lvl]) for lvl in LEVELS] for p in variants]

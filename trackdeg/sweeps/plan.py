@@ -265,7 +265,8 @@ def dataset(plan: Plan, flat: np.ndarray, status: np.ndarray, attrs: dict) -> xr
     coords = {}
     for dim, values in plan.dims:
         if values is None:
-            coords["case"] = ("case", np.arange(plan.shape[0]), {"units": "1", "long_name": "case number in the sample"})
+            coords["case"] = ("case", np.arange(plan.shape[0]),
+                              {"units": "1", "long_name": "case number in the sample"})
             for name, col in plan.sample.items():
                 coords[name] = coordinate(name, col, "case")
         else:

@@ -41,7 +41,8 @@ from .studies import (
 )
 
 __all__ = ["HangingSleeper", "RAILFE_CSV", "compare_domains", "contact_laws", "convergence", "design_ranking",
-           "irregularity_sweep", "railfe_figures", "railfe_limitations", "transition_profiles", "HarmonicIrregularity", "RandomIrregularity", "fra_psd", "BallastTransition", "Mesh",
+           "irregularity_sweep", "railfe_figures", "railfe_limitations", "transition_profiles",
+           "HarmonicIrregularity", "RandomIrregularity", "fra_psd", "BallastTransition", "Mesh",
            "build_mesh", "clamped_flexibility", "element_matrices", "shape_functions", "CI_TRANSIENT",
            "CONTACTS", "DEFAULT_TRANSIENT", "TransientNumerics", "TransientSolution", "check_transient",
            "hertz_coefficient", "solve_transient"]

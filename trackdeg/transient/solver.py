@@ -294,7 +294,11 @@ def _back_substitute(factor, rhs):
 
 
 def _integrate(mesh: Mesh, wheel: Wheel, contact: str, x, r, dt, window, steps_per_bay,
-               hanging=np.zeros(0, int), gaps=np.zeros(0)):
+               hanging=None, gaps=None):
+    if hanging is None:
+        hanging = np.zeros(0, int)
+    if gaps is None:
+        gaps = np.zeros(0)
     order = _track_order(mesh)
     pos = np.empty_like(order)
     pos[order] = np.arange(order.size)

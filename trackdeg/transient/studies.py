@@ -60,7 +60,8 @@ def compare_domains(track: Track, wheel: Wheel, speeds_kmh, *, beams=("timoshenk
     ds = xr.Dataset(
         {"energy_fd": _var(dims, out["e_fd"], "m2 s-1", f"{e}, frequency domain"),
          "energy_td": _var(dims, out["e_td"], "m2 s-1", f"{e}, time domain"),
-         "relative_difference": _var(dims, out["e_td"] / out["e_fd"] - 1, "1", "time- over frequency-domain E_b/c_b minus 1"),
+         "relative_difference": _var(dims, out["e_td"] / out["e_fd"] - 1, "1",
+                                     "time- over frequency-domain E_b/c_b minus 1"),
          "pad_fd": _var(dims, out["pad_fd"], "J", "railpad dissipation per passage, frequency domain"),
          "pad_td": _var(dims, out["pad_td"], "J", "railpad dissipation per passage, time domain"),
          "contact_force_min_fd": _var(dims, out["fmin_fd"], "N", "minimum contact force, frequency domain"),
@@ -72,8 +73,10 @@ def compare_domains(track: Track, wheel: Wheel, speeds_kmh, *, beams=("timoshenk
          "periodicity_error": _var(dims, out["halves"], "1",
                                    "relative difference of E_b/c_b between the two halves of the window")},
         coords={"beam": ("beam", list(beams), {"units": "1", "long_name": "beam theory"}),
-                "ballast_stiffness": ("ballast_stiffness", kbs, {"units": "N m-1", "long_name": "ballast stiffness k_b"}),
-                "speed_kmh": ("speed_kmh", [float(v) for v in speeds_kmh], {"units": "km h-1", "long_name": "train speed"})})
+                "ballast_stiffness": ("ballast_stiffness", kbs,
+                                      {"units": "N m-1", "long_name": "ballast stiffness k_b"}),
+                "speed_kmh": ("speed_kmh", [float(v) for v in speeds_kmh],
+                              {"units": "km h-1", "long_name": "train speed"})})
     return ds
 
 
@@ -96,11 +99,13 @@ def convergence(track: Track, wheel: Wheel, speed_kmh: float, *, elements_per_ba
     for tag, dim, arr in (("h", "elements_per_bay", by_h), ("dt", "time_step", by_dt)):
         for col, (name, units, long_name) in enumerate((
                 ("energy", "m2 s-1", "E_b/c_b per passage"), ("pad", "J", "railpad dissipation per passage"),
-                ("contact_force_min", "N", "minimum contact force"), ("contact_force_max", "N", "maximum contact force"),
+                ("contact_force_min", "N", "minimum contact force"),
+                ("contact_force_max", "N", "maximum contact force"),
                 ("cpu", "s", "CPU time"))):
             data[f"{name}_{tag}"] = _var((dim,), arr[:, col], units, f"{long_name} against {dim.replace('_', ' ')}")
     return xr.Dataset(data, coords={
-        "elements_per_bay": ("elements_per_bay", list(elements_per_bay), {"units": "1", "long_name": "rail elements per sleeper bay"}),
+        "elements_per_bay": ("elements_per_bay", list(elements_per_bay),
+                             {"units": "1", "long_name": "rail elements per sleeper bay"}),
         "time_step": ("time_step", list(time_steps), {"units": "s", "long_name": "largest time step"})})
 
 
@@ -147,8 +152,10 @@ def contact_laws(track: Track, wheel: Wheel, speeds_kmh, *, ballast_stiffness=(N
          "contact_force_max": _var(dims, arr[2], "N", "maximum contact force"),
          "loss_of_contact": _var(dims, arr[3], "1", "fraction of time without contact")},
         coords={"contact": ("contact", list(contacts), {"units": "1", "long_name": "contact law"}),
-                "ballast_stiffness": ("ballast_stiffness", kbs, {"units": "N m-1", "long_name": "ballast stiffness k_b"}),
-                "speed_kmh": ("speed_kmh", [float(v) for v in speeds_kmh], {"units": "km h-1", "long_name": "train speed"})})
+                "ballast_stiffness": ("ballast_stiffness", kbs,
+                                      {"units": "N m-1", "long_name": "ballast stiffness k_b"}),
+                "speed_kmh": ("speed_kmh", [float(v) for v in speeds_kmh],
+                              {"units": "km h-1", "long_name": "train speed"})})
 
 
 def irregularity_sweep(track: Track, wheel: Wheel, speed_kmh: float, wavelengths, amplitudes, *,
@@ -176,8 +183,10 @@ def irregularity_sweep(track: Track, wheel: Wheel, speed_kmh: float, wavelengths
          "contact_force_min": _var(dims, arr[1], "N", "minimum contact force"),
          "contact_force_max": _var(dims, arr[2], "N", "maximum contact force"),
          "loss_of_contact": _var(dims, arr[3], "1", "fraction of time without contact")},
-        coords={"wavelength": ("wavelength", [float(x) for x in wavelengths], {"units": "m", "long_name": "irregularity wavelength"}),
-                "amplitude": ("amplitude", [float(x) for x in amplitudes], {"units": "m", "long_name": "irregularity amplitude"})})
+        coords={"wavelength": ("wavelength", [float(x) for x in wavelengths],
+                               {"units": "m", "long_name": "irregularity wavelength"}),
+                "amplitude": ("amplitude", [float(x) for x in amplitudes],
+                              {"units": "m", "long_name": "irregularity amplitude"})})
 
 
 def design_ranking(track: Track, wheel: Wheel, speed_kmh: float, levels: dict, *, irregularity=None,
@@ -236,6 +245,8 @@ def transition_profiles(track: Track, wheel: Wheel, speeds_kmh, before: float, a
     return xr.Dataset(
         {"energy": _var(("ramp_length", "speed_kmh", "x"), arr, "m2 s-1", "E_b/c_b of each sleeper per passage"),
          "ballast_stiffness": _var(("ramp_length", "x"), kb, "N m-1", "ballast stiffness of each sleeper")},
-        coords={"ramp_length": ("ramp_length", [float(r) for r in ramp_lengths], {"units": "m", "long_name": "length of the stiffness ramp"}),
-                "speed_kmh": ("speed_kmh", [float(v) for v in speeds_kmh], {"units": "km h-1", "long_name": "train speed"}),
+        coords={"ramp_length": ("ramp_length", [float(r) for r in ramp_lengths],
+                                {"units": "m", "long_name": "length of the stiffness ramp"}),
+                "speed_kmh": ("speed_kmh", [float(v) for v in speeds_kmh],
+                              {"units": "km h-1", "long_name": "train speed"}),
                 "x": ("x", x[keep], {"units": "m", "long_name": "sleeper position (transition at 0)"})})
