@@ -78,6 +78,7 @@ chromium:
 	fi
 
 test: $(VENV_STAMP) chromium $(HTML)/index.html
+	$(VENV)/bin/ruff check .
 	$(PY) -m pytest tests
 
 # every chapter rerun with every parameter set far from nominal (tests/test_rerun.py), about an hour
