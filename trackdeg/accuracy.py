@@ -5,7 +5,7 @@ The outputs taken from the time waveform over one sleeper period, the contact
 force range and the dynamic stiffness (eqs 9, 53-56), converge more slowly:
 the Timoshenko rail's shear kink above a sleeper makes the harmonics of the
 deflection and the contact force decay as 1/m^2, so a peak converges as 1/N_t.
-Their estimate is the change of the output when the harmonics K < |m| <= N_t
+Their estimate is the change of the output when the harmonics K < abs(m) <= N_t
 are left out (K = N_t/2 and 3 N_t/4, the larger change, times a safety factor);
 for a 1/m^2 series the share beyond N_t/2 equals the part beyond N_t.
 """
@@ -29,7 +29,7 @@ OUTPUTS = ENERGY_OUTPUTS + WAVEFORM_OUTPUTS
 
 
 def _waveforms(solution: Solution, samples: int | None, keep: int | None = None):
-    """(F_c(t_j), w_b(t_j)) over one period with the harmonics |m| <= ``keep``."""
+    """(F_c(t_j), w_b(t_j)) over one period with the harmonics abs(m) <= ``keep``."""
     m = solution.harmonic_index
     n = samples or 16 * m.size
     mask = slice(None) if keep is None else np.abs(m) <= keep
@@ -66,8 +66,8 @@ def output_errors(solution: Solution, outputs=OUTPUTS, samples: int | None = Non
 
     E_b/c_b and the ballast energy: the largest of the solver's estimates
     (quadrature, harmonics). The waveform outputs:
-    WAVEFORM_SAFETY max_K |X(N_t) - X(K)| / |X(N_t)| over K = N_t/2 and 3 N_t/4,
-    X(K) the output from the harmonics |m| <= K (see the module docstring).
+    WAVEFORM_SAFETY max_K abs(X(N_t) - X(K)) / abs(X(N_t)) over K = N_t/2 and 3 N_t/4,
+    X(K) the output from the harmonics abs(m) <= K (see the module docstring).
     """
     unknown = set(outputs) - set(OUTPUTS)
     if unknown:

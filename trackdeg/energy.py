@@ -4,7 +4,7 @@ With xi = omega/v and q(xi) = v w_b(0, omega) (see :mod:`trackdeg.moving`), the
 sleeper velocity at x = 0 is v_s(omega) = j xi H_s(omega) q(xi), eq (42), and
 Parseval's theorem turns eq (43) into
 
-    E_b / c_b = int v_s(t)^2 dt = (v / pi) int_0^inf xi^2 |H_s|^2 |q|^2 d(xi)   [m^2/s].
+    E_b / c_b = int v_s(t)^2 dt = (v / pi) int_0^inf xi^2 abs(H_s)^2 abs(q)^2 d(xi)   [m^2/s].
 
 By the periodicity of the steady state this is also the energy dissipated in
 all supports in one sleeper-passing period (NOTES.md on eq 43).

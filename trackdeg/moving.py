@@ -50,7 +50,7 @@ def one_blas_thread():
 
 
 GAUSS_KRONROD_RATIO = 10.0
-"""|Gauss - Kronrod| / GAUSS_KRONROD_RATIO is the quadrature error estimate of E_b/c_b."""
+"""abs(Gauss - Kronrod) / GAUSS_KRONROD_RATIO is the quadrature error estimate of E_b/c_b."""
 
 
 class ConvergenceWarning(UserWarning):
@@ -195,7 +195,7 @@ class Solution:
     error_estimates : dict
         Relative error estimates of the ballast dissipation E_b/c_b:
         "quadrature" (Kronrod against the embedded Gauss rule) and "harmonics"
-        (the share carried by the contact-force harmonics 3 N_t / 4 < |m| <= N_t).
+        (the share carried by the contact-force harmonics 3 N_t / 4 < abs(m) <= N_t).
         The other outputs: :func:`trackdeg.accuracy.output_errors`.
     gauss_weights : ndarray
         Embedded Gauss weights at the nodes (rad/m; zero at the Kronrod-only nodes).
@@ -289,7 +289,7 @@ class Solution:
         t = i l_s / v; by periodicity (eq 7) w_s,i(t) = w_s,0(t - i l_s / v).
         The inverse transform reuses the solver's quadrature nodes, which
         resolve the pulse while the wheel is within about ten sleepers
-        (|v t| < 6 m); beyond that the response has decayed below 1 % of its peak.
+        (abs(v t) < 6 m); beyond that the response has decayed below 1 % of its peak.
         """
         t = np.asarray(time, dtype=float) - sleeper * self.period if self.speed else np.asarray(time, float)
         omega = self.speed * self.xi
@@ -428,7 +428,7 @@ def _error_estimates(density, density_kept, wk, wg):
     designs this scaled difference bounds the change on doubling every
     truncation (``benchmarks/validate_fast_path.py``);
     "harmonics": the share of the dissipation carried by the contact-force
-    harmonics 3 N_t/4 < |m| <= N_t (the dissipation with them left out, against
+    harmonics 3 N_t/4 < abs(m) <= N_t (the dissipation with them left out, against
     the whole). Estimates of the other outputs: :func:`trackdeg.accuracy.output_errors`.
     """
     full = wk @ density

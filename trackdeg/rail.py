@@ -156,7 +156,7 @@ def floquet_sum(track: Track, beam: str, xi, omega):
 def greens_function(track: Track, beam: str, distance, omega):
     """Receptance of the free infinite rail to a unit harmonic point force, m/N.
 
-    Appendix A, eqs (A.1)-(A.5): G(x) = u1 exp(-j k1 |x|) + u2 exp(-k2 |x|), with
+    Appendix A, eqs (A.1)-(A.5): G(x) = u1 exp(-j k1 abs(x)) + u2 exp(-k2 abs(x)), with
     the Euler-Bernoulli limit k1 = k2 = (rho A omega^2 / EI)^(1/4),
     u1 = -j / (4 EI k^3), u2 = -1 / (4 EI k^3).
 

@@ -112,7 +112,7 @@ def pinned_pinned_frequency(track: Track, *, beam: str = "timoshenko",
                             bracket=(700.0, 1300.0), sleepers: int = DEFAULT_SLEEPERS) -> float:
     """Frequency of the pinned-pinned peak of the free track's midspan receptance, Hz.
 
-    The local maximum of |receptance| at midspan within ``bracket`` (Hz) that
+    The local maximum of abs(receptance) at midspan within ``bracket`` (Hz) that
     lies nearest to :func:`pinned_pinned_closed_form`, located on a 2 Hz grid
     and refined by a bounded scalar search; ValueError if there is none.
     With a wheel standing at the excitation point (eq A.6) the contact spring
@@ -151,7 +151,7 @@ def pinned_pinned_closed_form(track: Track, beam: str = "timoshenko") -> float:
 def first_resonance(track: Track, *, wheel: Wheel | None = None, position="sleeper",
                     beam: str = "timoshenko", bracket=(5.0, 500.0),
                     sleepers: int = DEFAULT_SLEEPERS) -> float:
-    """Frequency of the lowest peak of |receptance| in ``bracket`` (Hz), Hz.
+    """Frequency of the lowest peak of abs(receptance) in ``bracket`` (Hz), Hz.
 
     With ``wheel`` this is the first wheel/track resonance that the paper links to
     the dissipation peaks (Section 3.2): the sleeper-passing frequency v / l_s, or

@@ -26,7 +26,7 @@ when the sleepers are halved; a larger one raises a :class:`ConvergenceWarning`.
 def static_green(track: Track, beam: str, distance: ArrayLike) -> np.ndarray:
     """Static Green's function of the free infinite rail (eq 50).
 
-    Upsilon(x) = |x|^3 / (12 EI) - |x| / (2 kAG); the shear term is absent for
+    Upsilon(x) = abs(x)^3 / (12 EI) - abs(x) / (2 kAG); the shear term is absent for
     the Euler-Bernoulli beam. Defined up to a rigid-body motion a + b x.
 
     Parameters

@@ -118,9 +118,9 @@ def doubling_check(track: Track, wheel: Wheel, speeds, *, beam: str = "timoshenk
     xarray.Dataset
         Dimension ``speed``: ``harmonics`` (N_t of ``numerics``),
         ``energy_per_unit_damping`` (m^2/s), and the relative changes
-        ``change_energy`` (of E_b/c_b), ``change_deflection`` (max |change of the
-        rail deflection under the wheel| / max deflection) and
-        ``change_contact_force`` (max |change of F_c(t)| / Q) and
+        ``change_energy`` (of E_b/c_b), ``change_deflection`` (max abs(change of the
+        rail deflection under the wheel) / max deflection) and
+        ``change_contact_force`` (max abs(change of F_c(t)) / Q) and
         ``change_contact_force_dynamic`` (the same, relative to the peak-to-peak
         range of F_c).
     """
@@ -225,7 +225,7 @@ def receptance_dataset(track: Track, frequency, *, wheel_masses=(0.0, 600.0, 900
 
 
 def peak_frequency(response, bracket, step: float = 1.0) -> float:
-    """Frequency (Hz) of the largest |response| inside ``bracket``, refined.
+    """Frequency (Hz) of the largest abs(response) inside ``bracket``, refined.
 
     ``response`` maps an array of frequencies (Hz) to complex (or real) values,
     e.g. ``lambda f: trackdeg.receptance(track, f, "midspan")``. The largest

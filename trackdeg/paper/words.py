@@ -25,7 +25,7 @@ def trend_word(values, positions=None, fmt: str = "{:g}", unit: str = "", rel: f
     fmt, unit : str
         Format of the abscissa and its unit.
     rel : float
-        Changes smaller than ``rel`` times the largest |value| count as none.
+        Changes smaller than ``rel`` times the largest abs(value) count as none.
     """
     y = np.asarray(values, float)
     x = np.arange(y.size) if positions is None else np.asarray(positions, float)
