@@ -41,12 +41,43 @@ def energy_per_unit_damping(solution: Solution) -> float:
     The paper's "unit damping" indicator (Figs 5-12, Table 2 x 1e4): the dynamics
     are solved with the track's c_b and the dissipated energy is divided by c_b.
     Error estimate: ``solution.error_estimates`` (:func:`trackdeg.accuracy.output_errors`).
+
+    Parameters
+    ----------
+    solution : Solution
+        A steady-state solution from :func:`trackdeg.solve`.
+
+    Returns
+    -------
+    float
+        E_b/c_b [m2 s-1].
+
+    References
+    ----------
+    Sadri & Steenbergen (2018), Section 2.2.1, eqs (42)-(43).
+    https://doi.org/10.1016/j.jsv.2018.01.029
     """
     return _integral(solution, _transfer(solution))
 
 
 def ballast_dissipation(solution: Solution) -> float:
-    """Energy dissipated in the ballast damper of one support per passage, J (eq 43)."""
+    """Energy dissipated in the ballast damper of one support per passage, J (eq 43).
+
+    Parameters
+    ----------
+    solution : Solution
+        A steady-state solution from :func:`trackdeg.solve`.
+
+    Returns
+    -------
+    float
+        c_b E_b/c_b [J].
+
+    References
+    ----------
+    Sadri & Steenbergen (2018), Section 2.2.1, eq (43).
+    https://doi.org/10.1016/j.jsv.2018.01.029
+    """
     return solution.track.ballast_damping * energy_per_unit_damping(solution)
 
 
@@ -55,6 +86,22 @@ def pad_dissipation(solution: Solution) -> float:
 
     c_p int (w_b'(0,t) - w_s'(0,t))^2 dt, the pad's relative velocity being
     j omega (1 - H_s) w_b(0, omega).
+
+    Parameters
+    ----------
+    solution : Solution
+        A steady-state solution from :func:`trackdeg.solve`.
+
+    Returns
+    -------
+    float
+        Pad dissipation per passage [J].
+
+    References
+    ----------
+    Sadri & Steenbergen (2018), Section 2.2.1: the paper evaluates eq (43) for the
+    ballast damper only; this is the same integral for the railpad damper.
+    https://doi.org/10.1016/j.jsv.2018.01.029
     """
     return solution.track.pad_damping * _integral(solution, 1 - _transfer(solution))
 
@@ -70,6 +117,22 @@ def load_work(solution: Solution) -> float:
 
     with k_m = 2 pi m / l_s - xi; (Theta F)_m = a_m (F_m - g q) by Sherman-Morrison.
     In the steady state W equals the pad plus ballast dissipation per passage.
+
+    Parameters
+    ----------
+    solution : Solution
+        A steady-state solution from :func:`trackdeg.solve`.
+
+    Returns
+    -------
+    float
+        Work per sleeper-passing period [J].
+
+    References
+    ----------
+    Sadri & Steenbergen (2018): not in the paper, a check of its eq (43) by the
+    energy balance; the harmonics F_m and q are those of eqs (9)-(41).
+    https://doi.org/10.1016/j.jsv.2018.01.029
     """
     s = solution
     tr = s.track
@@ -102,6 +165,22 @@ class EnergyBalance:
 
 
 def energy_balance(solution: Solution) -> EnergyBalance:
-    """Work of the moving load against pad and ballast dissipation per passage."""
+    """Work of the moving load against pad and ballast dissipation per passage.
+
+    Parameters
+    ----------
+    solution : Solution
+        A steady-state solution from :func:`trackdeg.solve`.
+
+    Returns
+    -------
+    EnergyBalance
+        :func:`load_work`, :func:`pad_dissipation` and :func:`ballast_dissipation` [J].
+
+    References
+    ----------
+    Sadri & Steenbergen (2018), Section 2.2.1, eq (43) (the ballast term).
+    https://doi.org/10.1016/j.jsv.2018.01.029
+    """
     return EnergyBalance(load_work(solution), pad_dissipation(solution),
                          ballast_dissipation(solution))

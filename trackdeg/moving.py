@@ -371,10 +371,13 @@ def solve(track: Track, wheel: Wheel = NOMINAL_WHEEL, speed: float = 0.0, *,
     Parameters
     ----------
     track : Track
+        The track.
     wheel : Wheel
+        The unsprung wheel mass, static load and contact stiffness.
     speed : float
-        Train speed v [m/s], 0 <= v < critical speed. v = 0 is the static limit.
+        Train speed v [m s-1], 0 <= v < critical speed. v = 0 is the static limit.
     beam : {"timoshenko", "euler"}
+        Beam theory of the rail.
     numerics : Numerics
         Truncations; the defaults are converged to 1e-4 on E_b/c_b (see the book
         and ``benchmarks/validate_fast_path.py``).
@@ -385,6 +388,13 @@ def solve(track: Track, wheel: Wheel = NOMINAL_WHEEL, speed: float = 0.0, *,
     Returns
     -------
     Solution
+        The steady-state harmonics of the contact force and the rail and sleeper
+        response (SI units, see :class:`Solution`).
+
+    References
+    ----------
+    Sadri & Steenbergen (2018), Section 2.1, eqs (9)-(41).
+    https://doi.org/10.1016/j.jsv.2018.01.029
     """
     beam = check_beam(beam)
     v = check_speed(track, speed, beam)
