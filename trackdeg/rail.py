@@ -162,10 +162,24 @@ def greens_function(track: Track, beam: str, distance, omega):
 
     Parameters
     ----------
+    track : Track
+        The track (rail parameters).
+    beam : {"timoshenko", "euler"}
+        Beam theory of the rail.
     distance : array_like
-        x - x', m.
+        x - x' [m].
     omega : array_like
-        Angular frequency, rad/s, > 0 (broadcast against ``distance``).
+        Angular frequency [rad s-1], > 0 (broadcast against ``distance``).
+
+    Returns
+    -------
+    numpy.ndarray
+        G(x) [m N-1], complex.
+
+    References
+    ----------
+    Sadri & Steenbergen (2018), Appendix A, eqs (A.1)-(A.5).
+    https://doi.org/10.1016/j.jsv.2018.01.029
     """
     x = np.abs(np.asarray(distance, dtype=float))
     w = np.asarray(omega, dtype=complex)

@@ -51,13 +51,13 @@ def receptance(track: Track, frequency, position="midspan", *, wheel: Wheel | No
     Parameters
     ----------
     frequency : array_like
-        Frequency, Hz, > 0.
+        Frequency [Hz], > 0.
     position : {"sleeper", "midspan"} or float
         Excitation point: above a sleeper, at midspan, or a fraction of l_s.
     wheel : Wheel, optional
         Couple a stationary wheel mass through the contact spring.
     wheel_position : float
-        Where the wheel stands, m from the excitation point (0: at it, the
+        Where the wheel stands [m] from the excitation point (0: at it, the
         configuration of a rolling wheel; -l_s/2 with ``position="midspan"``:
         above the neighbouring sleeper).
     sleepers : int
@@ -118,6 +118,27 @@ def pinned_pinned_frequency(track: Track, *, beam: str = "timoshenko",
     With a wheel standing at the excitation point (eq A.6) the contact spring
     pins the rail at the mode's antinode and the peak all but disappears, so
     there is no wheel option: plot :func:`receptance` with the wheel instead.
+
+    Parameters
+    ----------
+    track : Track
+        The track.
+    beam : {"timoshenko", "euler"}
+        Beam theory of the rail.
+    bracket : tuple of float
+        Frequency range searched [Hz].
+    sleepers : int
+        Number of sleepers modelled in the receptance (see :func:`receptance`).
+
+    Returns
+    -------
+    float
+        Pinned-pinned frequency [Hz].
+
+    References
+    ----------
+    Sadri & Steenbergen (2018), Section 3.1 and Appendix A, eq (A.6).
+    https://doi.org/10.1016/j.jsv.2018.01.029
     """
     grid = np.arange(bracket[0], bracket[1], 2.0)
     wheel = None
@@ -135,6 +156,24 @@ def pinned_pinned_closed_form(track: Track, beam: str = "timoshenko") -> float:
     The rail's bending wave of wavelength 2 l_s: Euler-Bernoulli
     (pi / l_s)^2 sqrt(EI / rho A) / 2 pi; Timoshenko, the lower root of
     Lambda(pi / l_s, omega) = 0.
+
+    Parameters
+    ----------
+    track : Track
+        The track (rail and sleeper spacing).
+    beam : {"timoshenko", "euler"}
+        Beam theory of the rail.
+
+    Returns
+    -------
+    float
+        Closed-form pinned-pinned frequency [Hz].
+
+    References
+    ----------
+    Sadri & Steenbergen (2018), Section 3.1 (the pinned-pinned peak); Lambda is the
+    rail operator of :func:`trackdeg.beam_operator`. The closed form itself is not in the paper.
+    https://doi.org/10.1016/j.jsv.2018.01.029
     """
     k = np.pi / track.sleeper_spacing
     ei, rho_a = track.bending_stiffness, track.mass_per_length
@@ -156,6 +195,31 @@ def first_resonance(track: Track, *, wheel: Wheel | None = None, position="sleep
     With ``wheel`` this is the first wheel/track resonance that the paper links to
     the dissipation peaks (Section 3.2): the sleeper-passing frequency v / l_s, or
     a multiple of it, meets this frequency at the peak speeds.
+
+    Parameters
+    ----------
+    track : Track
+        The track.
+    wheel : Wheel, optional
+        The wheel standing on the rail (eq A.6); None for the free track.
+    position : {"sleeper", "midspan"} or float
+        Excitation point: above a sleeper, at midspan, or a fraction of l_s [1].
+    beam : {"timoshenko", "euler"}
+        Beam theory of the rail.
+    bracket : tuple of float
+        Frequency range searched [Hz].
+    sleepers : int
+        Number of sleepers modelled in the receptance (see :func:`receptance`).
+
+    Returns
+    -------
+    float
+        Frequency of the first receptance peak [Hz].
+
+    References
+    ----------
+    Sadri & Steenbergen (2018), Sections 3.1-3.2 and Appendix A, eq (A.6).
+    https://doi.org/10.1016/j.jsv.2018.01.029
     """
     grid = np.geomspace(bracket[0], bracket[1], 600)
     mag = np.abs(receptance(track, grid, position, wheel=wheel, beam=beam, sleepers=sleepers))
