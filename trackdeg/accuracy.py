@@ -49,12 +49,24 @@ def _waveform_outputs(solution: Solution, force, deflection) -> dict:
 def waveform_outputs(solution: Solution, samples: int | None = None) -> dict:
     """The outputs taken from one period of the waveform, from one inverse FFT.
 
+    Parameters
+    ----------
+    solution : Solution
+        A steady-state solution from :func:`trackdeg.solve`.
+    samples : int, optional
+        Instants sampled over one period; None for the default.
+
     Returns
     -------
     dict
         contact_force_range [N], contact_force_amplitude [N] (half the range),
         dynamic_stiffness_variation_1/_2 [% of k_st at midspan] (eq 56);
         zero at v = 0.
+
+    References
+    ----------
+    Sadri & Steenbergen (2018), eqs (9) and (53)-(56).
+    https://doi.org/10.1016/j.jsv.2018.01.029
     """
     if solution.speed == 0:
         return dict.fromkeys(WAVEFORM_OUTPUTS, 0.0)
@@ -68,6 +80,26 @@ def output_errors(solution: Solution, outputs=OUTPUTS, samples: int | None = Non
     (quadrature, harmonics). The waveform outputs:
     WAVEFORM_SAFETY max_K abs(X(N_t) - X(K)) / abs(X(N_t)) over K = N_t/2 and 3 N_t/4,
     X(K) the output from the harmonics abs(m) <= K (see the module docstring).
+
+    Parameters
+    ----------
+    solution : Solution
+        A steady-state solution from :func:`trackdeg.solve`.
+    outputs : sequence of str
+        Output names, a subset of ``OUTPUTS``.
+    samples : int, optional
+        Instants sampled over one period for the waveform outputs; None for the default.
+
+    Returns
+    -------
+    dict
+        Output name to relative error estimate [1].
+
+    References
+    ----------
+    Sadri & Steenbergen (2018), eqs (9), (43) and (53)-(56) (the outputs); the
+    estimates themselves are not in the paper.
+    https://doi.org/10.1016/j.jsv.2018.01.029
     """
     unknown = set(outputs) - set(OUTPUTS)
     if unknown:
@@ -93,6 +125,18 @@ def check_outputs(solution: Solution, errors: dict) -> None:
     E_b/c_b and the ballast energy against ``Numerics.tolerance``, the waveform
     outputs against ``Numerics.waveform_tolerance``; the message names the
     output and the Numerics field to raise.
+
+    Parameters
+    ----------
+    solution : Solution
+        The solution whose outputs were estimated.
+    errors : dict
+        Output name to relative error estimate [1], from :func:`output_errors`.
+
+    Warns
+    -----
+    ConvergenceWarning
+        For each output above its tolerance.
     """
     nu = solution.numerics
     n = solution.harmonic_index.size // 2

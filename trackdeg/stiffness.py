@@ -201,6 +201,27 @@ def dynamic_stiffness(solution: Solution, samples: int | None = None):
     k_dyn2 = F_c(t) / w_b(vt, t) (eq 55), sampled at ``samples`` instants of one
     period (default 16 (2 N_t + 1), enough to resolve every harmonic), by inverse FFT.
     Error estimate: :func:`trackdeg.accuracy.output_errors`.
+
+    Parameters
+    ----------
+    solution : Solution
+        A steady-state solution from :func:`trackdeg.solve`, speed > 0.
+    samples : int, optional
+        Instants sampled over one period; None for the default.
+
+    Returns
+    -------
+    time : numpy.ndarray
+        Instants t over one sleeper-passing period [s].
+    k_dyn1 : numpy.ndarray
+        Q / w_b(vt, t) [N m-1] (eq 54).
+    k_dyn2 : numpy.ndarray
+        F_c(t) / w_b(vt, t) [N m-1] (eq 55).
+
+    References
+    ----------
+    Sadri & Steenbergen (2018), Section 2.2.3, eqs (53)-(55).
+    https://doi.org/10.1016/j.jsv.2018.01.029
     """
     if solution.speed == 0:
         raise ValueError("speed = 0: the dynamic stiffness needs a moving load (speed > 0 m/s)")
@@ -209,7 +230,25 @@ def dynamic_stiffness(solution: Solution, samples: int | None = None):
 
 
 def dynamic_stiffness_variation(solution: Solution, samples: int | None = None):
-    """(max - min) of k_dyn1 and k_dyn2 over a period, in % of k_st at midspan (eq 56)."""
+    """(max - min) of k_dyn1 and k_dyn2 over a period, in % of k_st at midspan (eq 56).
+
+    Parameters
+    ----------
+    solution : Solution
+        A steady-state solution from :func:`trackdeg.solve`, speed > 0.
+    samples : int, optional
+        Instants sampled over one period; None for the default.
+
+    Returns
+    -------
+    tuple of float
+        The variations of k_dyn1 and k_dyn2 [percent] of the static stiffness at midspan.
+
+    References
+    ----------
+    Sadri & Steenbergen (2018), Section 2.2.3, eqs (54)-(56).
+    https://doi.org/10.1016/j.jsv.2018.01.029
+    """
     _, k1, k2 = dynamic_stiffness(solution, samples)
     k_min = midspan_static_stiffness(solution.track, solution.beam)
     return float(100 * np.ptp(k1) / k_min), float(100 * np.ptp(k2) / k_min)
