@@ -33,11 +33,23 @@ def beam_operator(track: Track, beam: str, wavenumber, omega):
     Parameters
     ----------
     track : Track
+        The track (rail parameters).
     beam : {"timoshenko", "euler"}
+        Beam theory of the rail.
     wavenumber : array_like
-        k, rad/m.
+        k [rad m-1].
     omega : array_like
-        Angular frequency, rad/s (broadcast against ``wavenumber``).
+        Angular frequency [rad s-1] (broadcast against ``wavenumber``).
+
+    Returns
+    -------
+    numpy.ndarray
+        Lambda(k, omega) [N m-2].
+
+    References
+    ----------
+    Sadri & Steenbergen (2018), eqs (17), (25) and (26).
+    https://doi.org/10.1016/j.jsv.2018.01.029
     """
     k2 = np.square(wavenumber)
     w2 = np.square(omega)
@@ -212,6 +224,24 @@ def critical_speed(track: Track, beam: str = "timoshenko") -> float:
     the sleeper mass added to the rail's, M_s / l_s. It is the minimum over
     wavenumber of the phase velocity omega(k)/k of that beam; for the Euler
     beam it is (4 k EI / m^2)^(1/4).
+
+    Parameters
+    ----------
+    track : Track
+        The track.
+    beam : {"timoshenko", "euler"}
+        Beam theory of the rail.
+
+    Returns
+    -------
+    float
+        Critical speed [m s-1].
+
+    References
+    ----------
+    Sadri & Steenbergen (2018), Section 3.2 (subcritical speeds only); the estimate
+    itself is not in the paper.
+    https://doi.org/10.1016/j.jsv.2018.01.029
     """
     beam = check_beam(beam)
     ls = track.sleeper_spacing
