@@ -5,7 +5,7 @@ The outputs taken from the time waveform over one sleeper period, the contact
 force range and the dynamic stiffness (eqs 9, 53-56), converge more slowly:
 the Timoshenko rail's shear kink above a sleeper makes the harmonics of the
 deflection and the contact force decay as 1/m^2, so a peak converges as 1/N_t.
-Their estimate is the change of the output when the harmonics K < |m| <= N_t
+Their estimate is the change of the output when the harmonics K < abs(m) <= N_t
 are left out (K = N_t/2 and 3 N_t/4, the larger change, times a safety factor);
 for a 1/m^2 series the share beyond N_t/2 equals the part beyond N_t.
 """
@@ -29,7 +29,7 @@ OUTPUTS = ENERGY_OUTPUTS + WAVEFORM_OUTPUTS
 
 
 def _waveforms(solution: Solution, samples: int | None, keep: int | None = None):
-    """(F_c(t_j), w_b(t_j)) over one period with the harmonics |m| <= ``keep``."""
+    """(F_c(t_j), w_b(t_j)) over one period with the harmonics abs(m) <= ``keep``."""
     m = solution.harmonic_index
     n = samples or 16 * m.size
     mask = slice(None) if keep is None else np.abs(m) <= keep
@@ -49,12 +49,24 @@ def _waveform_outputs(solution: Solution, force, deflection) -> dict:
 def waveform_outputs(solution: Solution, samples: int | None = None) -> dict:
     """The outputs taken from one period of the waveform, from one inverse FFT.
 
+    Parameters
+    ----------
+    solution : Solution
+        A steady-state solution from :func:`trackdeg.solve`.
+    samples : int, optional
+        Instants sampled over one period; None for the default.
+
     Returns
     -------
     dict
         contact_force_range [N], contact_force_amplitude [N] (half the range),
         dynamic_stiffness_variation_1/_2 [% of k_st at midspan] (eq 56);
         zero at v = 0.
+
+    References
+    ----------
+    Sadri & Steenbergen (2018), eqs (9) and (53)-(56).
+    https://doi.org/10.1016/j.jsv.2018.01.029
     """
     if solution.speed == 0:
         return dict.fromkeys(WAVEFORM_OUTPUTS, 0.0)
@@ -66,8 +78,28 @@ def output_errors(solution: Solution, outputs=OUTPUTS, samples: int | None = Non
 
     E_b/c_b and the ballast energy: the largest of the solver's estimates
     (quadrature, harmonics). The waveform outputs:
-    WAVEFORM_SAFETY max_K |X(N_t) - X(K)| / |X(N_t)| over K = N_t/2 and 3 N_t/4,
-    X(K) the output from the harmonics |m| <= K (see the module docstring).
+    WAVEFORM_SAFETY max_K abs(X(N_t) - X(K)) / abs(X(N_t)) over K = N_t/2 and 3 N_t/4,
+    X(K) the output from the harmonics abs(m) <= K (see the module docstring).
+
+    Parameters
+    ----------
+    solution : Solution
+        A steady-state solution from :func:`trackdeg.solve`.
+    outputs : sequence of str
+        Output names, a subset of ``OUTPUTS``.
+    samples : int, optional
+        Instants sampled over one period for the waveform outputs; None for the default.
+
+    Returns
+    -------
+    dict
+        Output name to relative error estimate [1].
+
+    References
+    ----------
+    Sadri & Steenbergen (2018), eqs (9), (43) and (53)-(56) (the outputs); the
+    estimates themselves are not in the paper.
+    https://doi.org/10.1016/j.jsv.2018.01.029
     """
     unknown = set(outputs) - set(OUTPUTS)
     if unknown:
@@ -93,6 +125,18 @@ def check_outputs(solution: Solution, errors: dict) -> None:
     E_b/c_b and the ballast energy against ``Numerics.tolerance``, the waveform
     outputs against ``Numerics.waveform_tolerance``; the message names the
     output and the Numerics field to raise.
+
+    Parameters
+    ----------
+    solution : Solution
+        The solution whose outputs were estimated.
+    errors : dict
+        Output name to relative error estimate [1], from :func:`output_errors`.
+
+    Warns
+    -----
+    ConvergenceWarning
+        For each output above its tolerance.
     """
     nu = solution.numerics
     n = solution.harmonic_index.size // 2

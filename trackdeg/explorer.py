@@ -15,7 +15,17 @@ import json
 import numpy as np
 import xarray as xr
 
-from . import DEFAULT_NUMERICS, NOMINAL_TRACK, NOMINAL_WHEEL, Numerics, Track, Wheel, first_resonance, sweep, with_parameters
+from . import (
+    DEFAULT_NUMERICS,
+    NOMINAL_TRACK,
+    NOMINAL_WHEEL,
+    Numerics,
+    Track,
+    Wheel,
+    first_resonance,
+    sweep,
+    with_parameters,
+)
 
 EXPLORER_LEVELS = {
     "ballast_stiffness": (30e6, 50e6, 100e6, 200e6),
@@ -116,7 +126,8 @@ def explorer_html(grid: xr.Dataset, reference: dict | None = None, element_id: s
 
 
 _TEMPLATE = """<div id="__ID__" class="td-explorer" style="font-size:0.9em;max-width:720px">
-<form class="td-controls" style="display:grid;grid-template-columns:13em 1fr 7em;gap:0.2em 0.6em;align-items:center"></form>
+<form class="td-controls"
+ style="display:grid;grid-template-columns:13em 1fr 7em;gap:0.2em 0.6em;align-items:center"></form>
 <svg class="td-plot" viewBox="0 0 720 400" width="100%" role="img" aria-label="E_b/c_b against speed"
  style="background:#fff;border:1px solid #ddd"></svg>
 <p class="td-caption" style="margin:0.3em 0"></p>

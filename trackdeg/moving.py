@@ -50,7 +50,7 @@ def one_blas_thread():
 
 
 GAUSS_KRONROD_RATIO = 10.0
-"""|Gauss - Kronrod| / GAUSS_KRONROD_RATIO is the quadrature error estimate of E_b/c_b."""
+"""abs(Gauss - Kronrod) / GAUSS_KRONROD_RATIO is the quadrature error estimate of E_b/c_b."""
 
 
 class ConvergenceWarning(UserWarning):
@@ -132,7 +132,7 @@ class Numerics:
         wanted = math.ceil(self.max_frequency * sleeper_spacing / speed)
         return min(max(self.min_harmonics, wanted), max(self.max_harmonics, self.min_harmonics))
 
-    def doubled(self) -> "Numerics":
+    def doubled(self) -> Numerics:
         """Every truncation doubled (for convergence checks)."""
         return dataclasses.replace(
             self, harmonics=None if self.harmonics is None else 2 * self.harmonics,
@@ -195,7 +195,7 @@ class Solution:
     error_estimates : dict
         Relative error estimates of the ballast dissipation E_b/c_b:
         "quadrature" (Kronrod against the embedded Gauss rule) and "harmonics"
-        (the share carried by the contact-force harmonics 3 N_t / 4 < |m| <= N_t).
+        (the share carried by the contact-force harmonics 3 N_t / 4 < abs(m) <= N_t).
         The other outputs: :func:`trackdeg.accuracy.output_errors`.
     gauss_weights : ndarray
         Embedded Gauss weights at the nodes (rad/m; zero at the Kronrod-only nodes).
@@ -289,7 +289,7 @@ class Solution:
         t = i l_s / v; by periodicity (eq 7) w_s,i(t) = w_s,0(t - i l_s / v).
         The inverse transform reuses the solver's quadrature nodes, which
         resolve the pulse while the wheel is within about ten sleepers
-        (|v t| < 6 m); beyond that the response has decayed below 1 % of its peak.
+        (abs(v t) < 6 m); beyond that the response has decayed below 1 % of its peak.
         """
         t = np.asarray(time, dtype=float) - sleeper * self.period if self.speed else np.asarray(time, float)
         omega = self.speed * self.xi
@@ -371,10 +371,13 @@ def solve(track: Track, wheel: Wheel = NOMINAL_WHEEL, speed: float = 0.0, *,
     Parameters
     ----------
     track : Track
+        The track.
     wheel : Wheel
+        The unsprung wheel mass, static load and contact stiffness.
     speed : float
-        Train speed v [m/s], 0 <= v < critical speed. v = 0 is the static limit.
+        Train speed v [m s-1], 0 <= v < critical speed. v = 0 is the static limit.
     beam : {"timoshenko", "euler"}
+        Beam theory of the rail.
     numerics : Numerics
         Truncations; the defaults are converged to 1e-4 on E_b/c_b (see the book
         and ``benchmarks/validate_fast_path.py``).
@@ -385,6 +388,13 @@ def solve(track: Track, wheel: Wheel = NOMINAL_WHEEL, speed: float = 0.0, *,
     Returns
     -------
     Solution
+        The steady-state harmonics of the contact force and the rail and sleeper
+        response (SI units, see :class:`Solution`).
+
+    References
+    ----------
+    Sadri & Steenbergen (2018), Section 2.1, eqs (9)-(41).
+    https://doi.org/10.1016/j.jsv.2018.01.029
     """
     beam = check_beam(beam)
     v = check_speed(track, speed, beam)
@@ -428,7 +438,7 @@ def _error_estimates(density, density_kept, wk, wg):
     designs this scaled difference bounds the change on doubling every
     truncation (``benchmarks/validate_fast_path.py``);
     "harmonics": the share of the dissipation carried by the contact-force
-    harmonics 3 N_t/4 < |m| <= N_t (the dissipation with them left out, against
+    harmonics 3 N_t/4 < abs(m) <= N_t (the dissipation with them left out, against
     the whole). Estimates of the other outputs: :func:`trackdeg.accuracy.output_errors`.
     """
     full = wk @ density

@@ -33,11 +33,23 @@ def beam_operator(track: Track, beam: str, wavenumber, omega):
     Parameters
     ----------
     track : Track
+        The track (rail parameters).
     beam : {"timoshenko", "euler"}
+        Beam theory of the rail.
     wavenumber : array_like
-        k, rad/m.
+        k [rad m-1].
     omega : array_like
-        Angular frequency, rad/s (broadcast against ``wavenumber``).
+        Angular frequency [rad s-1] (broadcast against ``wavenumber``).
+
+    Returns
+    -------
+    numpy.ndarray
+        Lambda(k, omega) [N m-2].
+
+    References
+    ----------
+    Sadri & Steenbergen (2018), eqs (17), (25) and (26).
+    https://doi.org/10.1016/j.jsv.2018.01.029
     """
     k2 = np.square(wavenumber)
     w2 = np.square(omega)
@@ -119,7 +131,8 @@ def floquet_sum(track: Track, beam: str, xi, omega):
     of the undamped free rail (:func:`operator_coefficients`), so the sum is
     A_+ f(kappa_+) + A_- f(kappa_-), A_+- = (e kappa_+- + d) / (c2 (kappa_+- - kappa_-+)),
     with the lattice sum f in closed form. Where the poles nearly coincide
-    (their gap below 1e-5 k^2 of the nearest harmonic, omega -> 0) the static limit sum_p (1/(EI k_p^4) + 1/(kAG k_p^2)) is used.
+    (their gap below 1e-5 k^2 of the nearest harmonic, omega -> 0) the static limit
+    sum_p (1/(EI k_p^4) + 1/(kAG k_p^2)) is used.
 
     Parameters
     ----------
@@ -155,16 +168,30 @@ def floquet_sum(track: Track, beam: str, xi, omega):
 def greens_function(track: Track, beam: str, distance, omega):
     """Receptance of the free infinite rail to a unit harmonic point force, m/N.
 
-    Appendix A, eqs (A.1)-(A.5): G(x) = u1 exp(-j k1 |x|) + u2 exp(-k2 |x|), with
+    Appendix A, eqs (A.1)-(A.5): G(x) = u1 exp(-j k1 abs(x)) + u2 exp(-k2 abs(x)), with
     the Euler-Bernoulli limit k1 = k2 = (rho A omega^2 / EI)^(1/4),
     u1 = -j / (4 EI k^3), u2 = -1 / (4 EI k^3).
 
     Parameters
     ----------
+    track : Track
+        The track (rail parameters).
+    beam : {"timoshenko", "euler"}
+        Beam theory of the rail.
     distance : array_like
-        x - x', m.
+        x - x' [m].
     omega : array_like
-        Angular frequency, rad/s, > 0 (broadcast against ``distance``).
+        Angular frequency [rad s-1], > 0 (broadcast against ``distance``).
+
+    Returns
+    -------
+    numpy.ndarray
+        G(x) [m N-1], complex.
+
+    References
+    ----------
+    Sadri & Steenbergen (2018), Appendix A, eqs (A.1)-(A.5).
+    https://doi.org/10.1016/j.jsv.2018.01.029
     """
     x = np.abs(np.asarray(distance, dtype=float))
     w = np.asarray(omega, dtype=complex)
@@ -197,6 +224,24 @@ def critical_speed(track: Track, beam: str = "timoshenko") -> float:
     the sleeper mass added to the rail's, M_s / l_s. It is the minimum over
     wavenumber of the phase velocity omega(k)/k of that beam; for the Euler
     beam it is (4 k EI / m^2)^(1/4).
+
+    Parameters
+    ----------
+    track : Track
+        The track.
+    beam : {"timoshenko", "euler"}
+        Beam theory of the rail.
+
+    Returns
+    -------
+    float
+        Critical speed [m s-1].
+
+    References
+    ----------
+    Sadri & Steenbergen (2018), Section 3.2 (subcritical speeds only); the estimate
+    itself is not in the paper.
+    https://doi.org/10.1016/j.jsv.2018.01.029
     """
     beam = check_beam(beam)
     ls = track.sleeper_spacing

@@ -20,10 +20,10 @@ from scipy.optimize import minimize_scalar
 from ..energy import energy_per_unit_damping
 from ..moving import DEFAULT_NUMERICS, Numerics, Solution, solve
 from ..parameters import Track, Wheel
-from ..sweeps import design_variants
 from ..rail import check_beam
 from ..receptance import DEFAULT_SLEEPERS, first_resonance, receptance
 from ..stiffness import dynamic_stiffness
+from ..sweeps import design_variants
 
 __all__ = ["harmonics_convergence", "doubling_check", "history_dataset", "receptance_dataset",
            "peak_frequency", "beam_on_elastic_foundation_stiffness",
@@ -118,9 +118,9 @@ def doubling_check(track: Track, wheel: Wheel, speeds, *, beam: str = "timoshenk
     xarray.Dataset
         Dimension ``speed``: ``harmonics`` (N_t of ``numerics``),
         ``energy_per_unit_damping`` (m^2/s), and the relative changes
-        ``change_energy`` (of E_b/c_b), ``change_deflection`` (max |change of the
-        rail deflection under the wheel| / max deflection) and
-        ``change_contact_force`` (max |change of F_c(t)| / Q) and
+        ``change_energy`` (of E_b/c_b), ``change_deflection`` (max abs(change of the
+        rail deflection under the wheel) / max deflection) and
+        ``change_contact_force`` (max abs(change of F_c(t)) / Q) and
         ``change_contact_force_dynamic`` (the same, relative to the peak-to-peak
         range of F_c).
     """
@@ -225,7 +225,7 @@ def receptance_dataset(track: Track, frequency, *, wheel_masses=(0.0, 600.0, 900
 
 
 def peak_frequency(response, bracket, step: float = 1.0) -> float:
-    """Frequency (Hz) of the largest |response| inside ``bracket``, refined.
+    """Frequency (Hz) of the largest abs(response) inside ``bracket``, refined.
 
     ``response`` maps an array of frequencies (Hz) to complex (or real) values,
     e.g. ``lambda f: trackdeg.receptance(track, f, "midspan")``. The largest
@@ -305,7 +305,7 @@ def variant_resonances(track: Track, wheel: Wheel, *, position="sleeper", beam="
     """
     variants = design_variants(track, wheel)
     cache, rows = {}, []
-    for name, levels in variants.items():
+    for levels in variants.values():
         row = []
         for lvl in ("lower", "nominal", "upper"):
             key = levels[lvl]

@@ -6,15 +6,25 @@ progress bar) and a reshaping of its labelled result.
 
 from __future__ import annotations
 
-import json
 import dataclasses
+import json
 
 import numpy as np
 import xarray as xr
 
 from ..moving import DEFAULT_NUMERICS, Numerics
-from ..parameters import NOMINAL_TRACK, NOMINAL_WHEEL, PARAMETERS, TABLE1, UNITS, Track, Wheel, parameters_dict, \
-    rail_profile, with_parameters
+from ..parameters import (
+    NOMINAL_TRACK,
+    NOMINAL_WHEEL,
+    PARAMETERS,
+    TABLE1,
+    UNITS,
+    Track,
+    Wheel,
+    parameters_dict,
+    rail_profile,
+    with_parameters,
+)
 from .cases import STIFFNESS_OUTPUTS, SWEEP_OUTPUTS
 from .engine import sweep
 from .labels import speed_values
@@ -82,7 +92,8 @@ def one_at_a_time(track: Track = NOMINAL_TRACK, wheel: Wheel = NOMINAL_WHEEL, sp
     distinct design is solved once. Returns a Dataset with dimensions
     (``parameter``, ``level``, ``speed``) and one variable ``value_<parameter>``
     per row giving the parameter value at each level (SI, with its own unit; for
-    the rail profile, its bending stiffness); read it with :func:`level_values`; the attributes are the given design's parameters.
+    the rail profile, its bending stiffness); read it with :func:`level_values`; the attributes
+    are the given design's parameters.
     """
     variants = design_variants(track, wheel, table)
     params = [[parameters_dict(*variants[p][lvl]) for lvl in LEVELS] for p in variants]
