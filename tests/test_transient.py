@@ -113,8 +113,9 @@ def test_converges_in_element_size_and_time_step(nominal_140):
 
 def test_euler_limit_of_the_timoshenko_elements():
     """kAG -> inf and rho I -> 0 (E x 1e4 at fixed EI, G x 1e4): the Timoshenko model tends to Euler."""
-    stiff, _ = td.with_parameters(TRACK, WHEEL, youngs_modulus=TRACK.youngs_modulus * 1e4,
-                                  shear_modulus=TRACK.shear_modulus * 1e4)
+    with td.allow_implausible():  # a limit study: no real steel
+        stiff, _ = td.with_parameters(TRACK, WHEEL, youngs_modulus=TRACK.youngs_modulus * 1e4,
+                                      shear_modulus=TRACK.shear_modulus * 1e4)
     t = solve_transient(stiff, WHEEL, 140 / 3.6, numerics=CI_TRANSIENT).energy_per_unit_damping
     e = solve_transient(TRACK, WHEEL, 140 / 3.6, beam="euler", numerics=CI_TRANSIENT).energy_per_unit_damping
     assert t == pytest.approx(e, rel=1e-3)
