@@ -252,6 +252,8 @@ def test_chromium_loads_notebook_figures(rendered):
         if not srcs and 'class="td-plot"' in page["dom"]:  # the explorer draws inline SVG
             assert "<path" in page["dom"], f"{docname}: the explorer drew nothing"
             continue
+        if docname == "book/glossary":  # a page of one table, drawn from the package metadata
+            continue
         assert srcs, f"{docname}: no <img> on a notebook chapter"
         loaded = {path for path, code in page["requests"] if code == 200}
         page_url = page["url"]

@@ -127,11 +127,11 @@ def test_parameter_names_come_from_tagged_cell(driver, data_dir):
 def test_every_chapter_takes_overrides_but_notes(driver):
     for chapter in driver.read_toc():
         defaults = driver.parameter_defaults(chapter.path)
-        assert ("overrides" in defaults) == (chapter.name != "notes"), chapter.name
+        assert ("overrides" in defaults) == (chapter.name not in ("notes", "glossary")), chapter.name
         if "overrides" in defaults:
             assert defaults["overrides"] == {}, chapter.name
         text = chapter.path.read_text()
-        assert "td.with_parameters(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, **overrides)" in text or chapter.name == "notes"
+        assert "td.with_parameters(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, **overrides)" in text or chapter.name in ("notes", "glossary")
         assert "bending_stiffness" not in defaults and "ballast_stiffness" not in defaults, chapter.name
 
 

@@ -187,6 +187,11 @@ def execute(chapter: Chapter, output: Path, cwd: Path, parameters: dict, svg: bo
     finally:
         os.environ.pop("IPYTHONDIR") if saved is None else os.environ.update(IPYTHONDIR=saved)
         tmp.cleanup()
+    nb = json.loads(partial.read_text())  # papermill's injected cell holds this machine's paths: not for the page
+    for cell in nb["cells"]:
+        tags = cell.get("metadata", {}).get("tags", [])
+        tags += ["remove-cell"] if "injected-parameters" in tags else []
+    partial.write_text(json.dumps(nb, indent=1))
     os.replace(partial, output)
     return time.perf_counter() - start
 
