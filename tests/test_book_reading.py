@@ -279,7 +279,7 @@ def test_the_text_scan_passes_clean_prose():
 def test_built_pages_have_no_broken_values_or_stray_markup(html_dir):
     offenders = {}
     for name in _chapters():
-        if name == "api":  # docstrings, not results: "NaN" there is a word of the text
+        if name == "book/api":  # docstrings, not results: "NaN" there is a word of the text
             continue
         text = _visible_text((html_dir / f"{name}.html").read_text(encoding="utf-8"))
         found = problems(text)

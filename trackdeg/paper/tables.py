@@ -3,7 +3,7 @@
 One table of symbols, meanings and display units (:data:`SYMBOLS`) serves
 Table 1, Table 2, the glossary and the figures' labels. The published Table 2 is
 package data (``data/table2.csv``, transcribed from Sadri & Steenbergen 2018,
-Table 2, doi:10.1016/j.jsv.2018.01.028).
+Table 2, doi:10.1016/j.jsv.2018.01.029).
 """
 
 from __future__ import annotations
