@@ -131,7 +131,8 @@ def test_every_chapter_takes_overrides_but_notes(driver):
         if "overrides" in defaults:
             assert defaults["overrides"] == {}, chapter.name
         text = chapter.path.read_text()
-        assert "td.with_parameters(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, **overrides)" in text or chapter.name in ("notes", "glossary")
+        assert ("td.with_parameters(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, **overrides)" in text
+                or chapter.name in ("notes", "glossary"))
         assert "bending_stiffness" not in defaults and "ballast_stiffness" not in defaults, chapter.name
 
 
