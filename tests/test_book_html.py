@@ -6,6 +6,7 @@ import functools
 import http.server
 import os
 import re
+import signal
 import subprocess
 import tempfile
 import threading
@@ -189,7 +190,7 @@ def chromium() -> Path:
 
 
 def _chromium(chromium: Path, *args: str) -> subprocess.CompletedProcess:
-    with tempfile.TemporaryDirectory(prefix="trackdeg-chromium-") as profile:
+    with tempfile.TemporaryDirectory(prefix="trackdeg-chromium-", ignore_cleanup_errors=True) as profile:
         cmd = [
             str(chromium), "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
             "--no-first-run", "--disable-background-networking", "--disable-component-update",
@@ -297,12 +298,13 @@ class _DevTools:
         from tornado.websocket import websocket_connect
 
         self._json, self._time = json, time
-        self.profile = tempfile.TemporaryDirectory(prefix="trackdeg-devtools-")
+        # chromium's helper processes may still write to the profile as it exits
+        self.profile = tempfile.TemporaryDirectory(prefix="trackdeg-devtools-", ignore_cleanup_errors=True)
         self.proc = subprocess.Popen(
             [str(chromium), "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
              "--disable-background-networking", "--disable-component-update", "--disable-sync",
              "--disable-dev-shm-usage", f"--user-data-dir={self.profile.name}", "--remote-debugging-port=0", url],
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
         port_file = Path(self.profile.name) / "DevToolsActivePort"
         deadline = time.monotonic() + 60
         while not (port_file.is_file() and port_file.read_text().strip()) and time.monotonic() < deadline:
@@ -354,7 +356,7 @@ class _DevTools:
 
     def close(self):
         self.ws.close()
-        self.proc.terminate()
+        os.killpg(self.proc.pid, signal.SIGTERM)  # the browser and its helper processes
         self.proc.wait(30)
         self.loop.close()
         self.profile.cleanup()

@@ -147,7 +147,7 @@ def base_url(html_dir):
 
 
 def _measure(chromium: Path, url: str, width: int) -> dict:
-    with tempfile.TemporaryDirectory(prefix="trackdeg-reading-") as profile:
+    with tempfile.TemporaryDirectory(prefix="trackdeg-reading-", ignore_cleanup_errors=True) as profile:
         cmd = [str(chromium), "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
                "--no-first-run", "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage",
                "--hide-scrollbars", f"--user-data-dir={profile}", f"--window-size={width},2000",
