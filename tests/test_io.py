@@ -160,3 +160,53 @@ def test_swept_parameters_are_not_recorded_as_fixed(tmp_path):
     assert "ballast_stiffness" not in tree["grid"].attrs and "pad_stiffness" in tree["grid"].attrs
     assert "pad_stiffness" not in tree["sample"].attrs and "wheel_mass" not in tree["sample"].attrs
     assert tree["sample"].attrs["ballast_stiffness"] == td.NOMINAL_TRACK.ballast_stiffness
+
+
+def _stored(tmp_path, **solved):
+    solved = {"track": td.NOMINAL_TRACK, "wheel": td.NOMINAL_WHEEL, "numerics": td.DEFAULT_NUMERICS,
+              "beam": "timoshenko", **solved}
+    return tio.save_results({"sweep": _sweep()}, tmp_path / "producer.nc", **solved)
+
+
+def _never():
+    raise AssertionError("computed although the stored group matches")
+
+
+def test_reuse_reads_a_group_solved_as_asked_at_the_speeds_asked(tmp_path):
+    path = _stored(tmp_path)
+    ds, note = tio.reuse_results(path, "sweep", _never, track=td.NOMINAL_TRACK, wheel=td.NOMINAL_WHEEL,
+                                 numerics=td.DEFAULT_NUMERICS, beam="timoshenko", coords={"speed": [20.0, 0.0]})
+    assert note == "read from producer.nc, group sweep"
+    np.testing.assert_array_equal(ds.energy, [2.5, 0.0])
+
+
+@pytest.mark.parametrize(("asked", "reason"), [
+    ({"track": td.with_parameters(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, ballast_stiffness=100e6)[0]},
+     "ballast_stiffness"),
+    ({"wheel": td.with_parameters(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, wheel_mass=1200.0)[1]}, "wheel_mass"),
+    ({"numerics": td.Numerics(max_frequency=1000.0)}, "numerics_max_frequency"),
+    ({"beam": "euler"}, "beam"),
+    ({"coords": {"speed": [0.0, 15.0]}}, "speed does not hold"),
+])
+def test_reuse_computes_what_was_solved_otherwise(tmp_path, asked, reason):
+    path = _stored(tmp_path)
+    solved = {"track": td.NOMINAL_TRACK, "wheel": td.NOMINAL_WHEEL, "numerics": td.DEFAULT_NUMERICS,
+              "beam": "timoshenko", **asked}
+    ds, note = tio.reuse_results(path, "sweep", lambda: xr.Dataset(attrs={"fresh": 1}), **solved)
+    assert ds.attrs == {"fresh": 1} and note.startswith("computed here (producer.nc") and reason in note
+
+
+def test_reuse_computes_without_the_file_or_the_group(tmp_path):
+    path = _stored(tmp_path)
+    for where, group in ((tmp_path / "absent.nc", "sweep"), (path, "absent")):
+        ds, note = tio.reuse_results(where, group, lambda: xr.Dataset(attrs={"fresh": 1}), track=td.NOMINAL_TRACK)
+        assert ds.attrs == {"fresh": 1} and "not found" in note
+
+
+def test_reuse_ignores_the_stored_value_of_a_varied_parameter(tmp_path):
+    path = tio.save_results({"grid": _sweep().assign_attrs(varied="ballast_stiffness")}, tmp_path / "p.nc",
+                            track=td.NOMINAL_TRACK, wheel=td.NOMINAL_WHEEL)
+    other, _ = td.with_parameters(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, ballast_stiffness=100e6)
+    assert tio.reuse_results(path, "grid", _never, track=other, wheel=td.NOMINAL_WHEEL)[1].startswith("read")
+    stiffer, _ = td.with_parameters(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, pad_stiffness=500e6)
+    assert tio.reuse_results(path, "grid", dict, track=stiffer)[1].startswith("computed")

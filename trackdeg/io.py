@@ -22,6 +22,7 @@ import contextlib
 import dataclasses
 import datetime as _dt
 import importlib.metadata
+import json
 import numbers
 import os
 import re
@@ -34,7 +35,7 @@ import numpy as np
 import xarray as xr
 
 __all__ = ["save_results", "load_results", "load_tree", "atomic_write", "check_writable",
-           "run_attributes", "version_info", "VersionInfo", "COMPLEX_DIM", "COMPLEX_CONVENTION",
+           "reuse_results", "run_attributes", "version_info", "VersionInfo", "COMPLEX_DIM", "COMPLEX_CONVENTION",
            "CONVENTIONS", "REFERENCES"]
 
 COMPLEX_DIM = "part"
@@ -481,3 +482,72 @@ def load_tree(path: str | os.PathLike) -> xr.DataTree:
     with xr.open_datatree(path, engine="netcdf4") as handle:
         groups = {node.path: _decode_complex(node.to_dataset(inherit=False).load()) for node in handle.subtree}
     return xr.DataTree.from_dict(groups)
+
+
+def _differs(stored: Any, wanted: Any) -> bool:
+    """Whether an attribute read back from a file differs from the value a run would record."""
+    if isinstance(stored, str) or isinstance(wanted, str):
+        return str(stored) != str(wanted)
+    stored, wanted = np.atleast_1d(stored), np.atleast_1d(wanted)
+    return stored.shape != wanted.shape or not np.allclose(stored, wanted, rtol=1e-12, atol=0.0)
+
+
+def _mismatch(ds: xr.Dataset, wanted: Mapping[str, Any], numerics, coords: Mapping) -> tuple[str, dict]:
+    """The first way ``ds`` was not solved as ``wanted`` ('' if none), and the positions of ``coords`` in it."""
+    varied = set(str(ds.attrs.get("swept", "")).split()) | set(str(ds.attrs.get("varied", "")).split())
+    for name, value in wanted.items():  # the track's name is a label, not what was solved
+        if name not in varied | {"track_name"} and (name not in ds.attrs or _differs(ds.attrs[name], value)):
+            return f"{name} = {ds.attrs.get(name, 'not recorded')} there, {value} here", {}
+    if dataclasses.is_dataclass(numerics) and "numerics" in ds.attrs:
+        if json.loads(ds.attrs["numerics"]) != json.loads(json.dumps(dataclasses.asdict(numerics))):
+            return f"numerics {ds.attrs['numerics']} there, {dataclasses.asdict(numerics)} here", {}
+    where = {}
+    for name, values in coords.items():
+        stored = ds[name].values if name in ds.coords else np.array([])
+        hits = [np.flatnonzero(np.isclose(stored, v, rtol=1e-12, atol=0.0)) for v in np.atleast_1d(values)]
+        if not all(hit.size for hit in hits):
+            return f"{name} does not hold every value asked for", {}
+        where[name] = [int(hit[0]) for hit in hits]
+    return "", where
+
+
+def reuse_results(path: str | os.PathLike, group: str, compute: Callable[[], xr.Dataset], *, track=None,
+                  wheel=None, numerics=None, beam: str | None = None,
+                  coords: Mapping | None = None) -> tuple[xr.Dataset, str]:
+    """Another chapter's stored group if it was solved as asked, else ``compute()``.
+
+    The group is used only when it records the same track, wheel, numerics and
+    beam as :func:`run_attributes` would for this run (a parameter named in its
+    ``swept`` or ``varied`` attribute excepted) and its coordinates hold every
+    value of ``coords``; it is then returned at those values. A missing file
+    or group, or any difference, computes the result instead.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Results file of the other chapter (:func:`save_results`).
+    group : str
+        Group of that file.
+    compute : callable
+        Returns the result when the stored one cannot be used.
+    track, wheel, numerics, beam : optional
+        What this run solves with.
+    coords : mapping, optional
+        Coordinate name -> the values this run needs (e.g. ``{"speed": speeds}`` [m/s]).
+
+    Returns
+    -------
+    dataset : xarray.Dataset
+        Read or computed.
+    note : str
+        Where it comes from, and why it was computed if it was.
+    """
+    where = f"{Path(path).name}, group {group}"
+    try:
+        stored = load_results(path, group)
+    except OSError:  # no such file or group
+        return compute(), f"computed here ({where} not found)"
+    reason, positions = _mismatch(stored, run_attributes(track, wheel, numerics, beam), numerics, coords or {})
+    if reason:
+        return compute(), f"computed here ({where} was solved otherwise: {reason})"
+    return stored.isel(positions), f"read from {where}"
