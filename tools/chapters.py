@@ -62,11 +62,6 @@ def find_chapter(name: str, toc: Path = TOC) -> Chapter:
     raise DriverError(f"no notebook chapter named {name!r}; chapters: {', '.join(c.name for c in chapters)}")
 
 
-def reads(chapter: Chapter, chapters: list[Chapter]) -> list[Chapter]:
-    """The other chapters whose results file (``<name>.nc``) ``chapter`` names in its source."""
-    return [c for c in chapters if c != chapter and f"{c.name}.nc" in chapter.path.read_text(encoding="utf-8")]
-
-
 def _literal(text: str):
     try:
         return ast.literal_eval(text)
@@ -131,7 +126,8 @@ def check_params(chapter: Chapter, params: dict) -> dict:
     defaults = parameter_defaults(chapter.path)
     if RESULTS_PARAM in params:
         raise DriverError(f"{RESULTS_PARAM!r} is set by the driver; give the output folder (OUT) instead")
-    fields = sorted(td.parameters_dict(td.NOMINAL_TRACK, td.NOMINAL_WHEEL)) if OVERRIDES_PARAM in defaults else []
+    nominal = td.parameters_dict(td.NOMINAL_TRACK, td.NOMINAL_WHEEL)
+    fields = sorted(nominal) if OVERRIDES_PARAM in defaults else []
     unknown = [k for k in params if k not in defaults and k not in fields]
     if unknown:
         raise DriverError(f"unknown parameter(s) {', '.join(map(repr, unknown))} for chapter {chapter.name}; "
@@ -147,7 +143,6 @@ def check_params(chapter: Chapter, params: dict) -> dict:
         bad = sorted(set(overrides) - set(fields))
         if bad:
             raise DriverError(f"unknown track/wheel field(s) {', '.join(map(repr, bad))}; valid: {', '.join(fields)}")
-        nominal = td.parameters_dict(td.NOMINAL_TRACK, td.NOMINAL_WHEEL)
         checked[OVERRIDES_PARAM] = {k: _coerce(k, v, float(nominal[k])) for k, v in overrides.items()}
         try:
             td.with_parameters(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, **checked[OVERRIDES_PARAM])
@@ -274,7 +269,6 @@ def render(notebook: Path, folder: Path, root: Path = ROOT, log=print) -> Path:
                                "html", "--quiet"], capture_output=True, text=True)
         if proc.returncode != 0 or not (Path(tmp) / "_build/html" / f"{notebook.stem}.html").is_file():
             raise DriverError(f"rendering {notebook.name} failed:\n{proc.stdout[-3000:]}{proc.stderr[-3000:]}")
-        shutil.rmtree(folder, ignore_errors=True)
         shutil.copytree(Path(tmp) / "_build" / "html", folder)
     return folder / f"{notebook.stem}.html"
 
@@ -310,12 +304,14 @@ def rerun(name: str, params_file=None, output=None, toc: Path = TOC, html=True, 
 
 
 def rules(toc: Path = TOC) -> str:
-    """Make rules: the chapters, their executed notebooks, and a chapter's dependence on those it reads."""
+    """Make rules: the executed notebooks, each after the chapters whose results file (``<name>.nc``) it names."""
     chapters = read_toc(toc)
     target = {c.name: f"$(STAGE)/{c.docname}.ipynb" for c in chapters}
-    needs = {c.name: reads(c, chapters) for c in chapters}
     lines = [f"EXECUTED := {' '.join(target.values())}"]
-    lines += [f"{target[name]}: {' '.join(target[r.name] for r in read)}" for name, read in needs.items() if read]
+    for chapter in chapters:
+        source = chapter.path.read_text(encoding="utf-8")
+        read = [target[c.name] for c in chapters if c != chapter and f"{c.name}.nc" in source]
+        lines += [f"{target[chapter.name]}: {' '.join(read)}"] if read else []
     return "\n".join(lines) + "\n"
 
 
