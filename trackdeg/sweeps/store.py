@@ -53,12 +53,10 @@ def version() -> str:
     Provenance only: what decides whether stored numbers are reused is
     :func:`code_fingerprint`, which sees uncommitted edits too.
     """
-    from .. import io
+    from ..io import version_info
 
-    if hasattr(io, "version_info"):  # release, commit and dirty state
-        v = io.version_info()
-        return f"{v.version} (commit {v.commit}{', dirty' if v.dirty else ''})"
-    return io._package_version()
+    v = version_info()  # release, commit and dirty state
+    return f"{v.version} (commit {v.commit}{', dirty' if v.dirty else ''})"
 
 
 def check_output_path(store: Path) -> None:
