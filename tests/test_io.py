@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import importlib.util
 import os
+import re
 import subprocess
 import sys
 
@@ -12,6 +14,7 @@ import xarray as xr
 
 import trackdeg as td
 from trackdeg import io as tio
+from trackdeg import provenance
 
 
 def _sweep():
@@ -66,10 +69,10 @@ def test_cf_global_attributes_and_history(tmp_path):
 
 def test_provenance_records_a_dirty_tree_as_dirty(monkeypatch):
     answers = {("rev-parse", "HEAD"): "a" * 40, ("rev-parse", "--show-toplevel"): None}
-    monkeypatch.setattr(tio, "_git", lambda *a: answers.get(a, " M trackdeg/io.py"))
+    monkeypatch.setattr(provenance, "_git", lambda *a: answers.get(a, " M trackdeg/io.py"))
     info = tio.version_info()
     assert info.dirty is True and info.commit == "a" * 40 and info.attrs["git_dirty"] == 1
-    monkeypatch.setattr(tio, "_git", lambda *a: answers.get(a, ""))
+    monkeypatch.setattr(provenance, "_git", lambda *a: answers.get(a, ""))
     assert tio.version_info().dirty is False
 
 
@@ -85,14 +88,17 @@ def test_provenance_matches_git_in_a_checkout():
     assert info.commit == head.stdout.strip()
     assert info.dirty is bool(status.stdout.strip())
     assert info.release in info.version and info.release[0].isdigit()
+    local = re.search(r"\+g([0-9a-f]+)", info.version)
+    if importlib.util.find_spec("setuptools_scm") and local:  # the version is of this commit, not of the install
+        assert head.stdout.startswith(local.group(1))
 
 
 def test_version_from_installed_metadata_when_there_is_no_repository(monkeypatch):
-    monkeypatch.setattr(tio, "_git", lambda *a: None)
-    monkeypatch.setattr(tio, "_installed_version", lambda: "0.1.dev3+gabc1234.d20261216")
+    monkeypatch.setattr(provenance, "_git", lambda *a: None)
+    monkeypatch.setattr(provenance, "_installed_version", lambda: "0.1.dev3+gabc1234.d20261216")
     info = tio.version_info()
     assert (info.release, info.commit, info.dirty) == ("0.1.dev3", "abc1234", True)
-    monkeypatch.setattr(tio, "_installed_version", lambda: "0.2.0")
+    monkeypatch.setattr(provenance, "_installed_version", lambda: "0.2.0")
     assert tio.version_info().dirty is None
 
 

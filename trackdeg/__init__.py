@@ -15,7 +15,6 @@ from .energy import (
     load_work,
     pad_dissipation,
 )
-from .io import _installed_version, version_info
 from .moving import DEFAULT_NUMERICS, ConvergenceWarning, Numerics, Solution, check_speed, solve
 from .parameters import (
     NOMINAL_TRACK,
@@ -36,6 +35,7 @@ from .parameters import (
     track_and_wheel,
     with_parameters,
 )
+from .provenance import _installed_version, version_info
 from .rail import beam_operator, critical_speed, greens_function
 from .receptance import first_resonance, pinned_pinned_closed_form, pinned_pinned_frequency, receptance
 from .stiffness import dynamic_stiffness, dynamic_stiffness_variation, static_deflection, static_stiffness
