@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
+import json
 import os
 import re
 import subprocess
@@ -216,3 +218,14 @@ def test_reuse_ignores_the_stored_value_of_a_varied_parameter(tmp_path):
     assert tio.reuse_results(path, "grid", _never, track=other, wheel=td.NOMINAL_WHEEL)[1].startswith("read")
     stiffer, _ = td.with_parameters(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, pad_stiffness=500e6)
     assert tio.reuse_results(path, "grid", dict, track=stiffer)[1].startswith("computed")
+
+
+def test_reuse_trusts_a_sweep_s_own_record_of_its_numerics_over_the_file_s(tmp_path):
+    own = json.dumps(dataclasses.asdict(td.Numerics(max_frequency=1000.0)))  # as the sweeps record it
+    path = tio.save_results({"sweep": _sweep().assign_attrs(numerics=own)}, tmp_path / "p.nc",
+                            track=td.NOMINAL_TRACK, wheel=td.NOMINAL_WHEEL, numerics=td.DEFAULT_NUMERICS)
+    _, note = tio.reuse_results(path, "sweep", dict, track=td.NOMINAL_TRACK, wheel=td.NOMINAL_WHEEL,
+                                numerics=td.DEFAULT_NUMERICS)
+    assert note.startswith("computed here") and "numerics" in note
+    _, note = tio.reuse_results(path, "sweep", _never, track=td.NOMINAL_TRACK, wheel=td.NOMINAL_WHEEL)
+    assert note.startswith("read")  # numerics not asked for: not compared
