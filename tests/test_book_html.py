@@ -139,6 +139,17 @@ def test_no_page_shows_error_output(html_dir, driver):
         assert '"ename"' not in text, docname
 
 
+def test_no_page_shows_warnings_or_paths_of_the_build_machine(html_dir, driver):
+    """Warnings reach the reader as the page's accuracy section, never as stderr with file paths."""
+    for docname, _ in _toc_pages(driver):
+        text = (html_dir / f"{docname}.html").read_text(encoding="utf-8")
+        shown = re.sub(r"<(script|style)\b.*?</\1>", "", text, flags=re.S | re.I)
+        assert not re.search(r'class="[^"]*\boutput stderr\b', text), f"{docname}: a cell printed to stderr"
+        for path in (str(ROOT), "/tmp/", "site-packages", "ipykernel_"):
+            assert path not in shown, f"{docname} shows the path {path!r} of the build machine"
+        assert not re.search(r"\b\w+Warning: ", _strip_code(text)), f"{docname} shows a raw Python warning"
+
+
 def test_mathjax_is_served_locally(html_dir):
     text = (html_dir / "book" / "model.html").read_text(encoding="utf-8")
     scripts = [a.get("src", "") for t, a in _parse(text).tags if t == "script"]

@@ -6,7 +6,7 @@ moving unsprung wheel mass, after Sadri & Steenbergen (2018), J. Sound Vib.
 419, 281-301. SI units throughout.
 """
 
-from .accuracy import check_outputs, output_errors, waveform_outputs
+from .accuracy import ConvergenceLog, check_outputs, output_errors, record_convergence, waveform_outputs
 from .energy import (
     EnergyBalance,
     ballast_dissipation,

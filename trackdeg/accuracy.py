@@ -147,3 +147,63 @@ def check_outputs(solution: Solution, errors: dict) -> None:
             warnings.warn(f"{name}: error estimate {err:.1e} exceeds tolerance {tol:g} at speed "
                           f"{solution.speed:g} m/s (N_t = {n}): raise Numerics.{field}",
                           ConvergenceWarning, stacklevel=2)
+
+
+class ConvergenceLog:
+    """The convergence warnings of a session, recorded instead of printed.
+
+    A page that computes many results reports their accuracy once, in words, rather
+    than as warnings with the file and line that raised them. While the log runs,
+    every :class:`ConvergenceWarning` is kept (each occurrence, not only the
+    first per line of code); other warnings are shown as usual. Start it with
+    :func:`record_convergence`.
+    """
+
+    def __init__(self):
+        self.messages: list[str] = []
+        self._shown = None
+
+    def start(self) -> ConvergenceLog:
+        """Record from now on; returns the log."""
+        if self._shown is None:
+            self._shown = warnings.showwarning
+            warnings.filterwarnings("always", category=ConvergenceWarning)
+            warnings.showwarning = self._show
+        return self
+
+    def stop(self) -> None:
+        """Show warnings as before again."""
+        if self._shown is not None:
+            warnings.showwarning, self._shown = self._shown, None
+            warnings.filterwarnings("default", category=ConvergenceWarning)
+
+    def _show(self, message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, ConvergenceWarning):
+            self.messages.append(str(message))
+        else:
+            self._shown(message, category, filename, lineno, file, line)
+
+    def report(self) -> str:
+        """The recorded warnings as a Markdown paragraph (with a list when there are any)."""
+        if not self.messages:
+            return ("Every result on this page met its convergence tolerance: no solve and no sweep "
+                    "reported an error estimate above it.")
+        counts = dict.fromkeys(self.messages, 0)
+        for message in self.messages:
+            counts[message] += 1
+        lines = [f"- {message}" + (f" ({n} times)" if n > 1 else "") for message, n in counts.items()]
+        return (f"{len(self.messages)} computation{'s' * (len(self.messages) > 1)} on this page reported an "
+                "error estimate above its tolerance (the solver's warnings, each once; a sweep counts its "
+                "cases). The numbers concerned are less accurate than the tolerance says; the message "
+                "names the truncation to raise in the chapter's numerics:\n\n" + "\n".join(lines))
+
+
+def record_convergence() -> ConvergenceLog:
+    """Start recording the convergence warnings (see :class:`ConvergenceLog`).
+
+    Returns
+    -------
+    ConvergenceLog
+        The running log; :meth:`ConvergenceLog.report` words what it holds.
+    """
+    return ConvergenceLog().start()
