@@ -206,6 +206,9 @@ CLAIMS = (
     Claim("design_ranked", "Sec 3.3", "the effects of increasing railpad stiffness, increasing sleeper spacing, "
           "decreasing rail profile stiffness ... are correctly predicted", "same signs", "holds",
           how="same sign on E_b/c_b and both stiffness variations for k_p, l_s, rail profile"),
+    Claim("pad_damping_stiffness", "Sec 3.3", "the effects of track parameters (except the pad damping which has "
+          "no significant influence) are illustrated in Fig. 13", "no significant influence", "below", 0.1,
+          how="largest |Δk_dyn,1(c_p level) − Δk_dyn,1(nominal)| / Δk_dyn,1(nominal) over the speeds"),
     Claim("small_ranked", "Sec 3.3", "as well as the either negligible or non-unique effects of railpad damping, "
           "sleeper mass and unsprung mass", "negligible", "below", 0.1,
           how="largest |(upper − lower) / nominal| of Δk_dyn,1 for c_p, M_s, m_w"),

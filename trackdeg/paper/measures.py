@@ -369,3 +369,28 @@ def stiffening_penalised(grid: xr.DataArray, dim: str = "ballast_stiffness") -> 
     """
     inc = (grid.diff(dim) > 0).any(dim)
     return inc.assign_attrs(units="1", long_name=f"stiffening {dim} raises the data somewhere in its range")
+
+
+def speeds_exceeding(delta: xr.DataArray, parameter: str, dim: str = "speed") -> dict:
+    """The speeds at which ``parameter``'s spread exceeds that of each other parameter.
+
+    Parameters
+    ----------
+    delta : xarray.DataArray
+        Spreads with dimensions ``parameter`` and ``dim`` (e.g. :func:`level_delta`),
+        with a ``speed_kmh`` coordinate along ``dim``.
+    parameter : str
+        The parameter compared with the others.
+    dim : str
+        The speed dimension.
+
+    Returns
+    -------
+    dict
+        Other parameter name -> array of speeds [km/h] (empty where it never exceeds),
+        in the order of ``delta.parameter``.
+    """
+    mine = delta.sel(parameter=parameter)
+    speeds = delta[dim].values * 3.6 if "speed_kmh" not in delta.coords else delta["speed_kmh"].values
+    return {str(p): speeds[(mine > delta.sel(parameter=p)).values]
+            for p in delta.parameter.values if p != parameter}

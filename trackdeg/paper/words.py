@@ -101,3 +101,41 @@ def signed_span(low: float, high: float, fmt: str = "{:.0f}", unit: str = "%") -
     if low > 0:
         return f"{span(low, high, fmt)} {unit} above".replace("  ", " ")
     return f"between {fmt.format(-low)} {unit} below and {fmt.format(high)} {unit} above".replace("  ", " ")
+
+
+def runs(values, fmt: str = "{:g}", unit: str = "km/h", empty: str = "none") -> str:
+    """"80–95 and 245–300 km/h": sorted grid values joined into runs of neighbours.
+
+    Neighbours are values at most 1.01 times the grid's smallest step apart; a run
+    of one value prints as that value.
+    """
+    x = np.unique(np.asarray(values, float))
+    if x.size == 0:
+        return empty
+    step = np.diff(x).min() if x.size > 1 else 0.0
+    breaks = np.flatnonzero(np.diff(x) > 1.01 * step) + 1 if x.size > 1 else []
+    parts = [span(r[0], r[-1], fmt) for r in np.split(x, breaks)]
+    return f"{listing(parts, fmt='{}')} {unit}".strip()
+
+
+def exceedance(speeds_by_name: dict, labels: dict, what: str = "that of") -> str:
+    """"smaller than that of A and B at every speed, and larger than that of C at 250–300 km/h".
+
+    Parameters
+    ----------
+    speeds_by_name : dict
+        Name -> speeds [km/h] at which the quantity exceeds that name's (empty: never),
+        e.g. from :func:`trackdeg.paper.measures.speeds_exceeding`.
+    labels : dict
+        Name -> the words for it.
+    what : str
+        The words before each name.
+    """
+    never = [labels[k] for k, s in speeds_by_name.items() if np.size(s) == 0]
+    some = [f"{what} {labels[k]} at {runs(s)}" for k, s in speeds_by_name.items() if np.size(s)]
+    parts = []
+    if never:
+        parts.append(f"smaller than {what} {listing(never, fmt='{}')} at every speed")
+    if some:
+        parts.append(f"larger than {'; '.join(some)}")
+    return ", and ".join(parts)
