@@ -32,37 +32,37 @@ TABLE1_ALSO = {"pad_stiffness": (200e6,)}
 
 SYMBOLS = {
     # name: (symbol, meaning, display unit, display scale (display = SI * scale), where defined)
-    "bending_stiffness": (r"$EI$", "rail bending stiffness", "MN m²", 1e-6, "Sec 2.1"),
-    "mass_per_length": (r"$\rho A$", "rail mass per unit length", "kg/m", 1.0, "Sec 2.1"),
-    "shear_coefficient": (r"$\kappa$", "Timoshenko shear coefficient", "–", 1.0, "Sec 2.1"),
-    "youngs_modulus": (r"$E$", "Young's modulus of rail steel", "GPa", 1e-9, "Sec 3"),
-    "poisson_ratio": (r"$\nu$", "Poisson's ratio of rail steel", "–", 1.0, "Sec 3"),
-    "shear_modulus": (r"$G$", "shear modulus of rail steel, E / 2(1 + ν)", "GPa", 1e-9, "Sec 2.1"),
-    "density": (r"$\rho$", "density of rail steel", "kg/m³", 1.0, "Sec 2.1"),
-    "pad_stiffness": (r"$k_p$", "railpad stiffness", "MN/m", 1e-6, "Sec 2.1"),
-    "pad_damping": (r"$c_p$", "railpad damping", "kN s/m", 1e-3, "Sec 2.1"),
-    "sleeper_mass": (r"$M_s$", "sleeper mass per rail (half a sleeper)", "kg", 1.0, "Sec 2.1"),
-    "sleeper_spacing": (r"$l_s$", "sleeper spacing", "m", 1.0, "Sec 2.1"),
+    "bending_stiffness": (r"$EI$", "rail bending stiffness", "MN m²", 1e-6, "eq (3)"),
+    "mass_per_length": (r"$\rho A$", "rail mass per unit length", "kg/m", 1.0, "eq (2)"),
+    "shear_coefficient": (r"$\kappa$", "Timoshenko shear coefficient", "–", 1.0, "eqs (2)–(3)"),
+    "youngs_modulus": (r"$E$", "Young's modulus of rail steel", "GPa", 1e-9, "Sec 3 (G = E/2(1 + ν))"),
+    "poisson_ratio": (r"$\nu$", "Poisson's ratio of rail steel", "–", 1.0, "Sec 3 (G = E/2(1 + ν))"),
+    "shear_modulus": (r"$G$", "shear modulus of rail steel, E / 2(1 + ν)", "GPa", 1e-9, "eqs (2)–(3)"),
+    "density": (r"$\rho$", "density of rail steel", "kg/m³", 1.0, "eq (3) (ρI)"),
+    "pad_stiffness": (r"$k_p$", "railpad stiffness", "MN/m", 1e-6, "eq (5)"),
+    "pad_damping": (r"$c_p$", "railpad damping", "kN s/m", 1e-3, "eq (5)"),
+    "sleeper_mass": (r"$M_s$", "sleeper mass per rail (half a sleeper)", "kg", 1.0, "eq (6)"),
+    "sleeper_spacing": (r"$l_s$", "sleeper spacing", "m", 1.0, "eq (7)"),
     "ballast_stiffness": (r"$k_b$", "ballast/subgrade stiffness per sleeper and rail", "MN/m", 1e-6,
-                          "Sec 2.1"),
+                          "eq (6)"),
     "ballast_damping": (r"$c_b$", "ballast/subgrade damping per sleeper and rail", "kN s/m", 1e-3,
-                        "Sec 2.1"),
-    "wheel_mass": (r"$m_w$", "unsprung wheel mass", "kg", 1.0, "Sec 2.1"),
-    "wheel_load": (r"$Q$", "static wheel load (half the axle load)", "kN", 1e-3, "Sec 2.1"),
+                        "eq (6)"),
+    "wheel_mass": (r"$m_w$", "unsprung wheel mass", "kg", 1.0, "eq (1)"),
+    "wheel_load": (r"$Q$", "static wheel load (half the axle load)", "kN", 1e-3, "eq (1) (m_tot g)"),
     "contact_stiffness": (r"$k_H$", "linearised Hertz contact stiffness, (3×10²² Q)^(1/3)", "MN/m", 1e-6,
-                          "Sec 3"),
-    "speed": (r"$v$", "train speed", "km/h", 3.6, "Sec 2.1"),
+                          "eq (4); Sec 3"),
+    "speed": (r"$v$", "train speed", "km/h", 3.6, "eqs (1)–(2)"),
     "rail_profile": ("rail profile", "rail section (EI, ρA)", "", 1.0, "Table 1"),
 }
 """Symbol, meaning, display unit, display scale and where defined, per parameter name."""
 
 QUANTITIES = (
     # symbol, meaning, unit, where defined
-    (r"$w(x, t)$", "rail deflection", "m", "Sec 2.1"),
-    (r"$w_b(x, t)$", "rail deflection under the wheel, $w(vt, t)$", "m", "Sec 2.2.2"),
-    (r"$F_c(t)$", "wheel–rail contact force", "N", "Sec 2.1"),
+    (r"$w(x, t)$", "rail deflection", "m", "eqs (2)–(3)"),
+    (r"$w_b(x, t)$", "rail deflection under the wheel, $w(vt, t)$", "m", "eq (1)"),
+    (r"$F_c(t)$", "wheel–rail contact force", "N", "eq (4)"),
     (r"$\omega$, $f$", "angular frequency, frequency", "rad/s, Hz", "Sec 2.1"),
-    (r"$N_t$", "contact-force harmonics kept on each side (2 N_t + 1 Fourier terms)", "–", "Sec 2.1"),
+    (r"$N_t$", "contact-force harmonics kept on each side (2 N_t + 1 Fourier terms)", "–", "eq (9)"),
     (r"$E_{\mathrm{diss},0}$", "energy dissipated in the ballast under one sleeper per passage", "J", "eq (42)"),
     (r"$E_{\mathrm{diss},0}/c_b$", "dissipation per unit ballast damping (the degradation indicator)",
      "m²/s", "eq (43)"),
@@ -331,7 +331,7 @@ def glossary(track: pm.Track = pm.NOMINAL_TRACK, wheel: pm.Wheel = pm.NOMINAL_WH
         rows.append({"symbol": sym, "meaning": meaning, "unit": unit,
                      "nominal value": _fmt(display(name, values[name])), "where defined": where})
     rows.append({"symbol": SYMBOLS["speed"][0], "meaning": "train speed", "unit": "km/h",
-                 "nominal value": "0–300 (swept)", "where defined": "Sec 2.1"})
+                 "nominal value": "0–300 (swept)", "where defined": SYMBOLS["speed"][4]})
     for sym, meaning, unit, where in QUANTITIES:
         rows.append({"symbol": sym, "meaning": meaning, "unit": unit, "nominal value": "",
                      "where defined": where})
