@@ -25,6 +25,7 @@ import os
 import signal
 import sys
 import threading
+import warnings
 
 from .cases import evaluate_chunk
 
@@ -97,7 +98,9 @@ def client_for(client, n_workers, n_chunks, security=None):
         yield None
         return
     kwargs = {"security": sec, "protocol": "tls"} if sec else {}
-    with worker_environment(), _sigint_ignored():
+    with worker_environment(), _sigint_ignored(), warnings.catch_warnings():
+        # another cluster on this machine holds the default HTTP port: distributed takes a free one
+        warnings.filterwarnings("ignore", message="Port .* is already in use", category=UserWarning)
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
                                silence_logs=logging.CRITICAL, **kwargs)
     with cluster, Client(cluster, set_as_default=False, **({"security": sec} if sec else {})) as c:
