@@ -12,6 +12,7 @@ import ast
 import base64
 import dataclasses
 import json
+import math
 import os
 import re
 import shutil
@@ -74,13 +75,17 @@ def _literal(text: str):
         return None
 
 
-def parameter_defaults(path: Path) -> dict:
-    """The parameters of a notebook's ``parameters`` cell and their defaults (papermill; no literal: None)."""
+def _inspect(path: Path) -> dict:
     import papermill
     try:
-        defaults = {k: _literal(v["default"]) for k, v in papermill.inspect_notebook(str(path)).items()}
+        return papermill.inspect_notebook(str(path))
     except Exception as exc:
         raise DriverError(f"{path}: cannot read its parameters: {exc}") from exc
+
+
+def parameter_defaults(path: Path) -> dict:
+    """The parameters of a notebook's ``parameters`` cell and their defaults (papermill; no literal: None)."""
+    defaults = {k: _literal(v["default"]) for k, v in _inspect(path).items()}
     if RESULTS_PARAM not in defaults:
         raise DriverError(f"{path}: its parameters cell does not define {RESULTS_PARAM!r}")
     return defaults
@@ -153,7 +158,90 @@ def check_params(chapter: Chapter, params: dict) -> dict:
             td.with_parameters(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, **checked[OVERRIDES_PARAM])
         except (TypeError, ValueError) as exc:
             raise DriverError(f"chapter {chapter.name}: {exc}") from exc
+    check_knobs(chapter, checked, defaults)
     return checked
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _check_knob(name: str, value, default, about: str):
+    """One knob's value (a list's items one by one) against what every knob of the book is; returns it."""
+    if isinstance(value, list):
+        if isinstance(default, list) and default and not value:
+            raise DriverError(f"{name} is an empty list; give at least one value like {default!r}{about}")
+        like = default[0] if isinstance(default, list) and len({type(d) for d in default}) == 1 else None
+        return [_check_knob(f"{name}[{i}]", v, like, about) for i, v in enumerate(value)]
+    if _is_number(default) and not _is_number(value):
+        raise DriverError(f"{name} must be a number like {default!r}; got {value!r}{about}")
+    if isinstance(default, str) and not isinstance(value, str):
+        raise DriverError(f"{name} must be a string like {default!r}; got {value!r}{about}")
+    if name == "beam":
+        import trackdeg.rail
+        try:
+            return trackdeg.rail.check_beam(value)
+        except ValueError as exc:
+            raise DriverError(f"{exc}{about}") from None
+    if not _is_number(value):
+        return value
+    if not math.isfinite(value):
+        raise DriverError(f"{name} = {value!r} must be a finite number{about}")
+    if isinstance(default, int) and "seed" not in name:
+        low, bound = 1, ">= 1 (a count)"
+    elif "step" in name or default is None:
+        low, bound = math.ulp(0.0), "> 0"
+    else:
+        low, bound = 0, ">= 0"
+    if value < low:
+        raise DriverError(f"{name} = {value!r} is out of range: it must be {bound}{about}")
+    return value
+
+
+def _grid_calls(path: Path) -> list[dict]:
+    """The knobs (name -> argument) of every ``td.stepped_values`` call of a notebook whose arguments are
+    names or literals: the grids a chapter builds, checked before it runs."""
+    calls = []
+    for cell in json.loads(path.read_text(encoding="utf-8"))["cells"]:
+        if cell["cell_type"] != "code":
+            continue
+        lines = "".join(cell["source"]).splitlines()
+        try:
+            tree = ast.parse("\n".join("" if ln.lstrip().startswith(("%", "!")) else ln for ln in lines))
+        except SyntaxError:
+            continue
+        for node in ast.walk(tree):
+            if (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
+                    and node.func.attr == "stepped_values" and not node.args
+                    and all(isinstance(k.value, (ast.Name, ast.Constant)) and k.arg for k in node.keywords)):
+                calls.append({k.arg: k.value for k in node.keywords})
+    return calls
+
+
+def check_knobs(chapter: Chapter, checked: dict, defaults: dict) -> None:
+    """Refuse, before any work, a chapter knob the chapter cannot use, naming it and its valid range.
+
+    Every number is finite; counts (integer knobs, but seeds) >= 1, other numbers >= 0, steps > 0;
+    list items like the default's; ``beam`` a beam theory; and every grid the notebook builds with
+    ``td.stepped_values`` from its knobs is built here first (a step of 0, a start above the stop).
+    """
+    import trackdeg as td
+    helps = {k: v.get("help", "") for k, v in _inspect(chapter.path).items()}
+    for name, value in checked.items():
+        if name != OVERRIDES_PARAM:
+            about = f" ({helps[name]})" if helps.get(name) else ""
+            checked[name] = _check_knob(name, value, defaults[name], about)
+    knobs = {**defaults, **checked}
+    for call in _grid_calls(chapter.path):
+        if not any(isinstance(v, ast.Name) and v.id in checked for v in call.values()):
+            continue
+        kwargs = {k: knobs.get(v.id) if isinstance(v, ast.Name) else v.value for k, v in call.items()}
+        if any(isinstance(v, ast.Name) and v.id not in knobs for v in call.values()):
+            continue
+        try:
+            td.stepped_values(**kwargs)
+        except (TypeError, ValueError) as exc:
+            raise DriverError(f"chapter {chapter.name}: {exc}") from None
 
 
 def execute(chapter: Chapter, output: Path, cwd: Path, parameters: dict, svg: bool = False) -> float:

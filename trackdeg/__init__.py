@@ -15,6 +15,7 @@ from .energy import (
     load_work,
     pad_dissipation,
 )
+from .grids import stepped_values
 from .io import _installed_version, version_info
 from .moving import DEFAULT_NUMERICS, ConvergenceWarning, Numerics, Solution, check_speed, solve
 from .parameters import (
