@@ -111,8 +111,13 @@ def load_params(path: str | os.PathLike | None) -> dict:
         return {}
     try:
         data = yaml.load(Path(path).read_text(), Loader=_Loader)
-    except (OSError, yaml.YAMLError) as exc:
+    except OSError as exc:
         raise DriverError(f"cannot read parameter file {path}: {exc}") from exc
+    except yaml.YAMLError as exc:  # one line: the problem and where
+        mark = getattr(exc, "problem_mark", None)
+        where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
+        raise DriverError(f"cannot read parameter file {path}: {getattr(exc, 'problem', None) or exc}{where}"
+                          .replace("\n", " ")) from exc
     if not isinstance(data or {}, dict) or not all(isinstance(k, str) for k in data or {}):
         raise DriverError(f"parameter file {path} must be a YAML mapping of names to values")
     return data or {}
@@ -152,9 +157,8 @@ def check_params(chapter: Chapter, params: dict) -> dict:
         bad = sorted(set(overrides) - set(fields))
         if bad:
             raise DriverError(f"unknown track/wheel field(s) {', '.join(map(repr, bad))}; valid: {', '.join(fields)}")
-        nominal = td.parameters_dict(td.NOMINAL_TRACK, td.NOMINAL_WHEEL)
-        checked[OVERRIDES_PARAM] = {k: _coerce(k, v, float(nominal[k])) for k, v in overrides.items()}
-        try:
+        try:  # the package's validation: numbers and numeric strings stored as float, by name and range
+            checked[OVERRIDES_PARAM] = {k: td.check_parameter(k, v) for k, v in overrides.items()}
             td.with_parameters(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, **checked[OVERRIDES_PARAM])
         except (TypeError, ValueError) as exc:
             raise DriverError(f"chapter {chapter.name}: {exc}") from exc

@@ -119,6 +119,21 @@ def output_errors(solution: Solution, outputs=OUTPUTS, samples: int | None = Non
     return {k: float(out[k]) for k in outputs}
 
 
+def output_messages(solution: Solution, errors: dict) -> list[str]:
+    """One message per output of ``errors`` whose estimate exceeds its tolerance (see :func:`check_outputs`);
+    a return value, for verdicts that must not depend on capturing warnings (threads)."""
+    nu = solution.numerics
+    n = solution.harmonic_index.size // 2
+    field = harmonics_advice(solution)
+    out = []
+    for name, err in errors.items():
+        tol = nu.tolerance if name in ENERGY_OUTPUTS else nu.waveform_tolerance
+        if err > tol:
+            out.append(f"{name}: error estimate {err:.1e} exceeds tolerance {tol:g} at speed "
+                       f"{solution.speed:g} m/s (N_t = {n}): raise Numerics.{field}")
+    return out
+
+
 def check_outputs(solution: Solution, errors: dict) -> None:
     """Warn (ConvergenceWarning) for each output whose error estimate exceeds its tolerance.
 
@@ -138,12 +153,5 @@ def check_outputs(solution: Solution, errors: dict) -> None:
     ConvergenceWarning
         For each output above its tolerance.
     """
-    nu = solution.numerics
-    n = solution.harmonic_index.size // 2
-    field = harmonics_advice(solution)
-    for name, err in errors.items():
-        tol = nu.tolerance if name in ENERGY_OUTPUTS else nu.waveform_tolerance
-        if err > tol:
-            warnings.warn(f"{name}: error estimate {err:.1e} exceeds tolerance {tol:g} at speed "
-                          f"{solution.speed:g} m/s (N_t = {n}): raise Numerics.{field}",
-                          ConvergenceWarning, stacklevel=2)
+    for message in output_messages(solution, errors):
+        warnings.warn(message, ConvergenceWarning, stacklevel=2)

@@ -20,6 +20,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import numbers
 import warnings
 from dataclasses import dataclass
 
@@ -55,6 +56,10 @@ GAUSS_KRONROD_RATIO = 10.0
 
 class ConvergenceWarning(UserWarning):
     """A truncation parameter is too small for the requested tolerance."""
+
+
+def _real(value) -> bool:
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
 
 
 @dataclass(frozen=True)
@@ -113,15 +118,15 @@ class Numerics:
             names.append("harmonics")
         for name in names:
             value = getattr(self, name)
-            if not isinstance(value, (int, np.integer)) or value < 1:
-                raise ValueError(f"{name} = {value!r} must be an integer >= 1")
+            if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value < 1:
+                raise ValueError(f"Numerics.{name} = {value!r} must be an integer >= 1")
         if not isinstance(self.breakpoints, (bool, np.bool_)):
-            raise ValueError(f"breakpoints = {self.breakpoints!r} must be True or False")
-        if not (math.isfinite(self.max_frequency) and self.max_frequency > 0):
-            raise ValueError(f"max_frequency = {self.max_frequency!r} Hz must be > 0 Hz")
+            raise ValueError(f"Numerics.breakpoints = {self.breakpoints!r} must be True or False")
+        if not (_real(self.max_frequency) and math.isfinite(self.max_frequency) and self.max_frequency > 0):
+            raise ValueError(f"Numerics.max_frequency = {self.max_frequency!r} must be a number of Hz > 0 Hz")
         for name in ("tolerance", "waveform_tolerance"):
-            if not 0 < getattr(self, name) < 1:
-                raise ValueError(f"{name} = {getattr(self, name)!r} must be in (0, 1)")
+            if not (_real(getattr(self, name)) and 0 < getattr(self, name) < 1):
+                raise ValueError(f"Numerics.{name} = {getattr(self, name)!r} must be a number in (0, 1)")
 
     def harmonics_for(self, speed: float, sleeper_spacing: float) -> int:
         """N_t used at ``speed`` (m/s) on sleepers ``sleeper_spacing`` (m) apart."""
@@ -145,12 +150,21 @@ class Numerics:
 DEFAULT_NUMERICS = Numerics()
 
 
-def check_speed(track: Track, speed, beam: str = "timoshenko") -> float:
+def check_numerics(numerics) -> Numerics:
+    """``numerics`` if it is a :class:`Numerics`, else ValueError naming the argument."""
+    if not isinstance(numerics, Numerics):
+        raise ValueError(f"numerics must be a trackdeg.Numerics (e.g. trackdeg.Numerics(max_frequency=3000)); "
+                         f"got {numerics!r}")
+    return numerics
+
+
+def check_speed(track: Track, speed, beam: str = "timoshenko", *, hint: bool = True) -> float:
     """Validate a train speed in m/s and return it as float.
 
     Raises ValueError for a negative, non-finite or supercritical speed (at or
     above :func:`trackdeg.rail.critical_speed`); warns above 120 m/s, where a
-    value in km/h is the likely slip.
+    value in km/h is the likely slip (unless ``hint`` is false: a sweep gives
+    that hint once for all its cases).
     """
     try:
         v = float(speed)
@@ -164,7 +178,7 @@ def check_speed(track: Track, speed, beam: str = "timoshenko") -> float:
             f"speed = {v:g} m/s is at or above the critical speed of this track "
             f"({v_cr:.1f} m/s = {3.6 * v_cr:.0f} km/h); valid range: 0 <= speed < {v_cr:.1f} m/s"
         )
-    if v > SPEED_UNIT_WARNING:
+    if hint and v > SPEED_UNIT_WARNING:
         warnings.warn(
             f"speed = {v:g} m/s ({3.6 * v:.0f} km/h) is very high: `speed` is in m/s, "
             "not km/h", UserWarning, stacklevel=3)
@@ -398,11 +412,22 @@ def solve(track: Track, wheel: Wheel = NOMINAL_WHEEL, speed: float = 0.0, *,
     """
     beam = check_beam(beam)
     v = check_speed(track, speed, beam)
+    check_numerics(numerics)
     with one_blas_thread():
         sol = _solve(track, wheel, v, beam, numerics)
     if warn:
         check_convergence(sol)
     return sol
+
+
+def solve_quietly(track: Track, wheel: Wheel, speed: float, beam: str, numerics: Numerics) -> Solution:
+    """:func:`solve` without any warning (validation as there): the verdicts are the caller's,
+    from :func:`convergence_messages`, e.g. for a sweep's cases run in threads."""
+    beam = check_beam(beam)
+    v = check_speed(track, speed, beam, hint=False)
+    check_numerics(numerics)
+    with one_blas_thread():
+        return _solve(track, wheel, v, beam, numerics)
 
 
 def _solve(track, wheel, v, beam, numerics):
@@ -456,13 +481,23 @@ def harmonics_advice(solution: Solution) -> str:
     return "max_frequency (or min_harmonics)"
 
 
-def check_convergence(solution: Solution) -> None:
-    """Warn (ConvergenceWarning) for every error estimate of E_b/c_b above the tolerance."""
-    tol = solution.numerics.tolerance
+def convergence_messages(solution: Solution) -> list[str]:
+    """One message per error estimate of E_b/c_b above the tolerance, naming the Numerics field to raise.
+
+    A return value, not a warning, so that cases evaluated in threads each get
+    their own verdict (:func:`warnings.catch_warnings` is not thread-safe).
+    """
+    tol, out = solution.numerics.tolerance, []
     for key, value in solution.error_estimates.items():
         if value > tol:
             field = "panels_per_zone" if key == "quadrature" else harmonics_advice(solution)
-            warnings.warn(
-                f"energy_per_unit_damping: {key} error estimate {value:.1e} exceeds tolerance {tol:g} "
-                f"at speed {solution.speed:g} m/s (N_t = {solution.harmonic_index.size // 2}): "
-                f"raise Numerics.{field}", ConvergenceWarning, stacklevel=3)
+            out.append(f"energy_per_unit_damping: {key} error estimate {value:.1e} exceeds tolerance {tol:g} "
+                       f"at speed {solution.speed:g} m/s (N_t = {solution.harmonic_index.size // 2}): "
+                       f"raise Numerics.{field}")
+    return out
+
+
+def check_convergence(solution: Solution) -> None:
+    """Warn (ConvergenceWarning) for every error estimate of E_b/c_b above the tolerance."""
+    for message in convergence_messages(solution):
+        warnings.warn(message, ConvergenceWarning, stacklevel=3)

@@ -123,6 +123,16 @@ def static_deflection(track: Track, load: float = 1.0, position: float = 0.0, *,
     Sadri & Steenbergen (2018), Section 2.2.2, eqs (44)-(52).
     https://doi.org/10.1016/j.jsv.2018.01.029
     """
+    out, note = _static_deflection(track, load, position, beam=beam, sleepers=sleepers, at=at)
+    if note:
+        warnings.warn(note, ConvergenceWarning, stacklevel=2)
+    return out
+
+
+def _static_deflection(track: Track, load: float = 1.0, position: float = 0.0, *,
+                      beam: str = "timoshenko", sleepers: int = DEFAULT_SLEEPERS,
+                      at: ArrayLike | None = None) -> tuple:
+    """:func:`static_deflection` and its convergence message ('' when converged), without warning."""
     load = _finite("load", load, "N")
     position = _finite("position", position, "m")
     sleepers = _check_sleepers(sleepers)
@@ -142,12 +152,11 @@ def static_deflection(track: Track, load: float = 1.0, position: float = 0.0, *,
     inside = np.abs(points) <= coarse_n // 2 * ls * (1 + 1e-9)
     coarse = _deflection(track, beam, coarse_n, load, position - shift, points[inside])
     change = float(np.max(np.abs(fine[inside] - coarse)) / abs(fine[0]))
-    if not change <= STATIC_TOLERANCE:
-        warnings.warn(f"static deflection not converged in sleepers = {sleepers}: halving it changes the "
-                      f"deflection by {change:.2g} of the one under the load (tolerance {STATIC_TOLERANCE:g}); "
-                      f"raise sleepers", ConvergenceWarning, stacklevel=2)
+    note = "" if change <= STATIC_TOLERANCE else (
+        f"static deflection not converged in sleepers = {sleepers}: halving it changes the deflection by "
+        f"{change:.2g} of the one under the load (tolerance {STATIC_TOLERANCE:g}); raise sleepers")
     out = fine[1:]
-    return float(out[0]) if at is None or np.ndim(at) == 0 else out.reshape(np.shape(at))
+    return (float(out[0]) if at is None or np.ndim(at) == 0 else out.reshape(np.shape(at))), note
 
 
 def static_stiffness(track: Track, position: float = 0.0, *, beam: str = "timoshenko",
@@ -181,11 +190,21 @@ def static_stiffness(track: Track, position: float = 0.0, *, beam: str = "timosh
     Sadri & Steenbergen (2018), Section 2.2.2, eqs (44)-(52) and (56).
     https://doi.org/10.1016/j.jsv.2018.01.029
     """
-    w = static_deflection(track, 1.0, position, beam=beam, sleepers=sleepers)
+    k, note = static_stiffness_verdict(track, position, beam=beam, sleepers=sleepers)
+    if note:
+        warnings.warn(note, ConvergenceWarning, stacklevel=2)
+    return k
+
+
+def static_stiffness_verdict(track: Track, position: float = 0.0, *, beam: str = "timoshenko",
+                             sleepers: int = DEFAULT_SLEEPERS) -> tuple[float, str]:
+    """:func:`static_stiffness` [N m-1] and its convergence message ('' when converged), without warning
+    (for cases evaluated in threads, where warnings cannot be captured per case)."""
+    w, note = _static_deflection(track, 1.0, position, beam=beam, sleepers=sleepers)
     if not (math.isfinite(w) and w > 0):
         raise ValueError(f"static deflection {w!r} m/N is not positive: the track {track!r} cannot be "
                          f"solved statically with sleepers = {sleepers}")
-    return 1.0 / w
+    return 1.0 / w, note
 
 
 @functools.lru_cache(maxsize=256)

@@ -1,4 +1,4 @@
-"""One case and one chunk of cases: each requested output computed once, warnings captured once.
+"""One case and one chunk of cases: each requested output computed once, its verdicts returned.
 
 A *case* is one track, wheel and speed; a *chunk* is a run of consecutive
 cases of a sweep, the unit of work of every executor (one Dask task, one
@@ -7,7 +7,6 @@ stored file). This module is what runs in a worker process.
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import functools
 import hashlib
@@ -17,9 +16,10 @@ from pathlib import Path
 import numpy as np
 
 from ..energy import energy_per_unit_damping
-from ..moving import DEFAULT_NUMERICS, ConvergenceWarning, Numerics, solve
+from ..moving import DEFAULT_NUMERICS, ConvergenceWarning, Numerics, check_speed, convergence_messages, solve_quietly
 from ..parameters import Track, Wheel, with_parameters
-from ..stiffness import dynamic_stiffness_variation, static_stiffness
+from ..rail import check_beam
+from ..stiffness import dynamic_stiffness_variation, static_stiffness_verdict
 
 VARIABLES = {
     "energy_per_unit_damping": ("m2 s-1", "ballast dissipation per wheel passage per unit ballast damping E_b/c_b"),
@@ -57,10 +57,25 @@ def evaluate(track: Track, wheel: Wheel, speed: float, outputs=SWEEP_OUTPUTS, *,
              numerics: Numerics = DEFAULT_NUMERICS, warn: bool = True) -> dict:
     """The ``outputs`` (names of VARIABLES) of one case, plus its error estimate, as floats.
 
-    The case is solved once and each quantity computed at most once.
+    The case is solved once and each quantity computed at most once. With
+    ``warn`` a :class:`ConvergenceWarning` per estimate above its tolerance
+    (and the speed-unit hint of :func:`trackdeg.check_speed`).
     """
+    if warn:
+        check_speed(track, speed, check_beam(beam))
+    values, messages = evaluate_case(track, wheel, speed, outputs, beam=beam, numerics=numerics)
+    for message in messages if warn else ():
+        warnings.warn(message, ConvergenceWarning, stacklevel=2)
+    return values
+
+
+def evaluate_case(track: Track, wheel: Wheel, speed: float, outputs=SWEEP_OUTPUTS, *, beam="timoshenko",
+                  numerics: Numerics = DEFAULT_NUMERICS) -> tuple[dict, list[str]]:
+    """:func:`evaluate` without warnings: the values and the convergence verdicts (messages, empty when
+    converged) as return values, so that cases evaluated concurrently in threads each keep their own."""
     outputs = check_outputs(outputs)
-    sol = solve(track, wheel, speed, beam=beam, numerics=numerics, warn=warn)
+    sol = solve_quietly(track, wheel, speed, beam, numerics)
+    messages = convergence_messages(sol)
     out = {"error_estimate": max(sol.error_estimates.values(), default=0.0)}
     wanted = set(outputs)
     if wanted & {"energy_per_unit_damping", "ballast_energy"}:
@@ -73,30 +88,11 @@ def evaluate(track: Track, wheel: Wheel, speed: float, outputs=SWEEP_OUTPUTS, *,
     if wanted & {"dynamic_stiffness_variation_1", "dynamic_stiffness_variation_2"}:
         d1, d2 = dynamic_stiffness_variation(sol) if speed else (0.0, 0.0)
         out.update(dynamic_stiffness_variation_1=d1, dynamic_stiffness_variation_2=d2)
-    if "static_stiffness_sleeper" in wanted:
-        out["static_stiffness_sleeper"] = static_stiffness(track, 0.0, beam=beam)
-    if "static_stiffness_midspan" in wanted:
-        out["static_stiffness_midspan"] = static_stiffness(track, track.sleeper_spacing / 2, beam=beam)
-    return {k: out[k] for k in (*outputs, "error_estimate")}
-
-
-@contextlib.contextmanager
-def captured_warnings():
-    """Record the convergence warnings of the cases evaluated inside (the one place that does).
-
-    Yields a list that receives each :class:`ConvergenceWarning` message;
-    the speed-unit warning is dropped (the sweep's plan gives it once), any
-    other warning is passed on when the block ends.
-    """
-    messages: list[str] = []
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        yield messages
-    for w in caught:
-        if issubclass(w.category, ConvergenceWarning):
-            messages.append(str(w.message))
-        elif not (w.category is UserWarning and "is very high" in str(w.message)):
-            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    for name, position in (("static_stiffness_sleeper", 0.0), ("static_stiffness_midspan", track.sleeper_spacing / 2)):
+        if name in wanted:
+            out[name], note = static_stiffness_verdict(track, position, beam=beam)
+            messages += [note] if note else []
+    return {k: out[k] for k in (*outputs, "error_estimate")}, messages
 
 
 class CaseError(ValueError):
@@ -137,15 +133,16 @@ def evaluate_chunk(index: int, start: int, track: Track, wheel: Wheel, speed, na
     for j, row in enumerate(matrix):
         case = dict(zip(names, row.tolist()))
         v = case.pop("speed", speed)
-        with captured_warnings() as messages:
-            try:
-                t, w = with_parameters(track, wheel, **case)
-                values[j] = list(evaluate(t, w, v, outputs, beam=beam, numerics=numerics).values())
-            except ValueError as exc:
-                if on_error != "nan":
-                    raise CaseError(start + j, str(exc)) from None
-                status[j] = FAILED
-                failure = failure or f"case {start + j}: {exc}"
+        messages = []
+        try:
+            t, w = with_parameters(track, wheel, **case)
+            result, messages = evaluate_case(t, w, v, outputs, beam=beam, numerics=numerics)
+            values[j] = list(result.values())
+        except ValueError as exc:
+            if on_error != "nan":
+                raise CaseError(start + j, str(exc)) from None
+            status[j] = FAILED
+            failure = failure or f"case {start + j}: {exc}"
         if messages and status[j] == OK:
             status[j] = NOT_CONVERGED
             convergence = convergence or messages[0]
