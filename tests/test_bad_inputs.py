@@ -27,6 +27,8 @@ NOMINAL = td.NOMINAL_TRACK, td.NOMINAL_WHEEL
 # (category, argv, None: accepted | substrings of the one error line)
 CLI = [
     (2, ["energy", "--speed-kmh", "20", "--numerics", "max_frequency=3000"], None),
+    (2, ["sweep", "--speed-kmh", "1,140", "--output-variable", "contact_force_range", "-o", "{tmp}/a.nc",
+         "--no-progress"], None),
     (2, ["energy", "--speed-kmh", "20", "--numerics", "fast"], ["--numerics", "max_frequency"]),
     (2, ["energy", "--speed-kmh", "20", "--numerics", "harmonics=none"], None),
     (2, ["energy", "--speed-kmh", "20", "--numerics", "panels_per_zone=0"], ["panels_per_zone"]),
@@ -121,6 +123,7 @@ API = [
     (2, "sweep of the contact force range at 1 km/h flagged", lambda tmp: _warns_naming(
         lambda: td.sweep(speed_kmh=[1.0, 140.0], outputs=["contact_force_range"], client="serial"),
         "contact_force_range", "Numerics."), None),
+    (2, "sweep stores each waveform output's own estimate", lambda tmp: _own_estimates(), None),
     (2, "numerics='fast'", lambda tmp: td.solve(*NOMINAL, 30.0, numerics="fast"), ["numerics"]),
     (2, "Numerics(max_frequency=0)", lambda tmp: td.Numerics(max_frequency=0), ["max_frequency"]),
     (2, "Numerics(harmonics=True)", lambda tmp: td.Numerics(harmonics=True), ["harmonics"]),
@@ -216,6 +219,18 @@ def _warns_naming(fn, *words):
         fn()
     messages = [str(w.message) for w in caught]
     assert any(all(w in m for w in words) for m in messages), messages
+
+
+def _own_estimates():
+    with pytest.warns(td.ConvergenceWarning, match="dynamic_stiffness_variation_1|contact_force_range"):
+        ds = td.sweep(speed_kmh=[1.0, 140.0], outputs=["contact_force_range", "dynamic_stiffness_variation_1"],
+                      client="serial")
+    tol = td.DEFAULT_NUMERICS.waveform_tolerance
+    for name in ("contact_force_range", "dynamic_stiffness_variation_1"):
+        own = ds[f"error_estimate_{name}"]
+        assert own.attrs["units"] == "1" and name in own.attrs["long_name"]
+        assert float(own.sel(speed_kmh=1.0)) > tol  # the range is 75 % low at 1 km/h (against 6 N_t harmonics)
+    assert float(ds.error_estimate.sel(speed_kmh=1.0)) < tol  # E_b/c_b's estimate would have hidden it
 
 
 def _close(a, b):

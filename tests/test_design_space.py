@@ -16,6 +16,7 @@ import trackdeg as td
 from trackdeg import cli
 from trackdeg.io import load_results
 from trackdeg.sweeps import executors, parts_directory
+from trackdeg.sweeps.cases import result_names
 
 RTOL = 1e-8  # not bitwise: the quadrature panels end at poles that move with the last bit of the speed
 # (140 km/h given as 140 / 3.6 or as 140 * (1 / 3.6)), which moves results by up to ~1e-9
@@ -42,7 +43,7 @@ def test_grid_equals_single_cases():
             for kp in (100e6, 1000e6):
                 sel = ds.sel(speed_kmh=kmh, ballast_stiffness=kb, pad_stiffness=kp)
                 want = single(kmh / 3.6, outputs, ballast_stiffness=kb, pad_stiffness=kp, sleeper_mass=100.0)
-                got = [float(sel[o]) for o in outputs] + [float(sel.error_estimate)]
+                got = [float(sel[o]) for o in result_names(outputs)]  # outputs, then their estimates
                 np.testing.assert_allclose(got[0], want[0], rtol=RTOL)
                 # the stiffnesses go through an ill-conditioned static solve (eq 51), whose last
                 # ~5 digits depend on the memory layout of the operands

@@ -228,6 +228,8 @@ def _sweep(args) -> dict:
             "energy_per_unit_damping_range": [float(e[solved].min()), float(e[solved].max())] if solved.any()
             else None,
             "error_estimate_max": float(np.nanmax(ds["error_estimate"].values)) if solved.any() else None,
+            "error_estimates_max": {str(k): float(np.nanmax(v.values)) if solved.any() else None
+                                    for k, v in ds.data_vars.items() if str(k).startswith("error_estimate")},
             "parameters": {k: v for k, v in parameters_dict(track, wheel).items() if k not in swept}}
 
 

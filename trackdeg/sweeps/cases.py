@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..accuracy import WAVEFORM_OUTPUTS, output_errors, output_messages
 from ..energy import energy_per_unit_damping
 from ..moving import DEFAULT_NUMERICS, ConvergenceWarning, Numerics, check_speed, convergence_messages, solve_quietly
 from ..parameters import Track, Wheel, with_parameters
@@ -34,13 +35,34 @@ VARIABLES = {
     "static_stiffness_sleeper": ("N/m", "static track stiffness with the load above a sleeper"),
     "static_stiffness_midspan": ("N/m", "static track stiffness with the load at midspan"),
 }
-"""Quantities a case can return: name -> (units, long_name)."""
+"""Quantities a case can return: name -> (units, long_name); each waveform output of a sweep also gets
+its own error estimate, ``error_estimate_<output>`` (:func:`result_names`)."""
 SWEEP_OUTPUTS = ("energy_per_unit_damping", "ballast_energy", "contact_force_range")
 """What :func:`trackdeg.speed_sweep` returns, besides the error estimate (and the dynamic stiffness on request)."""
 STIFFNESS_OUTPUTS = ("dynamic_stiffness_variation_1", "dynamic_stiffness_variation_2")
 
 OK, NOT_CONVERGED, FAILED = 0, 1, 2
 """Case status codes stored with every chunk."""
+
+
+def estimate_name(output: str) -> str:
+    """Name of the variable holding the error estimate of a waveform output."""
+    return f"error_estimate_{output}"
+
+
+def result_names(outputs) -> tuple:
+    """What a case returns for ``outputs`` (checked), in order: the outputs, ``error_estimate`` (E_b/c_b's,
+    the solver's), then the estimate of each waveform output (:data:`trackdeg.accuracy.WAVEFORM_OUTPUTS`)."""
+    return (*outputs, "error_estimate", *(estimate_name(o) for o in outputs if o in WAVEFORM_OUTPUTS))
+
+
+def variable_attrs(name: str) -> dict:
+    """``units`` and ``long_name`` of a result name."""
+    if name.startswith("error_estimate_"):
+        return {"units": "1", "long_name": f"relative error estimate of {name[len('error_estimate_'):]} "
+                                           "(change with the upper harmonics left out, trackdeg.accuracy)"}
+    units, long_name = VARIABLES[name]
+    return {"units": units, "long_name": long_name}
 
 
 def check_outputs(outputs) -> tuple:
@@ -92,7 +114,12 @@ def evaluate_case(track: Track, wheel: Wheel, speed: float, outputs=SWEEP_OUTPUT
         if name in wanted:
             out[name], note = static_stiffness_verdict(track, position, beam=beam)
             messages += [note] if note else []
-    return {k: out[k] for k in (*outputs, "error_estimate")}, messages
+    wave = [o for o in outputs if o in WAVEFORM_OUTPUTS]
+    if wave:  # each waveform output its own estimate and verdict (they converge as 1/N_t)
+        errors = output_errors(sol, wave)
+        messages += output_messages(sol, errors)
+        out.update({estimate_name(k): v for k, v in errors.items()})
+    return {k: out[k] for k in result_names(outputs)}, messages
 
 
 class CaseError(ValueError):
@@ -111,7 +138,7 @@ class ChunkResult:
     """What evaluating one chunk returns: a few floats per case and the first messages."""
 
     index: int
-    values: np.ndarray          # (cases, outputs + 1): the outputs, then the error estimate
+    values: np.ndarray          # (cases, result_names(outputs)): the outputs, then the error estimates
     status: np.ndarray          # (cases,) OK, NOT_CONVERGED or FAILED
     convergence: str = ""       # the first convergence warning of the chunk
     failure: str = ""           # the first error of a FAILED case, with its offset in the chunk
@@ -127,7 +154,7 @@ def evaluate_chunk(index: int, start: int, track: Track, wheel: Wheel, speed, na
     ``on_error="nan"`` a case that raises ValueError gets NaN and status
     FAILED instead of ending the sweep.
     """
-    values = np.full((len(matrix), len(outputs) + 1), np.nan)
+    values = np.full((len(matrix), len(result_names(outputs))), np.nan)
     status = np.zeros(len(matrix), np.int8)
     failure = convergence = ""
     for j, row in enumerate(matrix):

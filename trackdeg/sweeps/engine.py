@@ -24,7 +24,7 @@ import xarray as xr
 
 from ..moving import DEFAULT_NUMERICS, ConvergenceWarning, Numerics
 from ..parameters import NOMINAL_TRACK, NOMINAL_WHEEL, Track, Wheel
-from .cases import FAILED, NOT_CONVERGED, CaseError, ChunkResult, code_fingerprint
+from .cases import FAILED, NOT_CONVERGED, CaseError, ChunkResult, code_fingerprint, result_names
 from .executors import client_for, progress_bar, run_dask, run_serial
 from .plan import Plan, build_plan, dataset, unsolvable
 from .store import Store, version
@@ -67,7 +67,9 @@ def sweep(track: Track = NOMINAL_TRACK, wheel: Wheel = NOMINAL_WHEEL, *, cases=N
         grid is the outer product of all sequences, with one dimension per
         swept name in the order given.
     outputs : sequence of str
-        Names from :data:`trackdeg.sweeps.VARIABLES`; ``error_estimate`` is always added.
+        Names from :data:`trackdeg.sweeps.VARIABLES`; ``error_estimate`` (of E_b/c_b) is always
+        added, and ``error_estimate_<output>`` for each waveform output (contact force range and
+        amplitude, dynamic stiffness variations), whose estimates are :func:`trackdeg.output_errors`.
     beam, numerics
         As in :func:`trackdeg.solve`.
     client : None, "serial", "local", dask.distributed.Client or str
@@ -121,8 +123,9 @@ def sweep(track: Track = NOMINAL_TRACK, wheel: Wheel = NOMINAL_WHEEL, *, cases=N
     Warns
     -----
     ConvergenceWarning
-        Once per sweep, with the number of cases whose error estimate exceeds
-        ``numerics.tolerance`` and the first warning (see ``error_estimate``).
+        Once per sweep, with the number of cases with an error estimate above its tolerance
+        (``numerics.tolerance`` for E_b/c_b, ``numerics.waveform_tolerance`` for the waveform
+        outputs) and the first such case's message, naming the output and the Numerics field.
     trackdeg.sweeps.store.StoreWarning
         For each stored chunk that is recomputed (damaged, misplaced, other code).
     """
@@ -167,7 +170,7 @@ class _Runner:
     def __init__(self, plan: Plan, chunk_size: int, store: Store | None):
         self.plan, self.chunk_size, self.store = plan, chunk_size, store
         self.n_chunks = math.ceil(plan.size / chunk_size)
-        self.flat = np.full((plan.size, len(plan.outputs) + 1), np.nan)
+        self.flat = np.full((plan.size, len(result_names(plan.outputs))), np.nan)
         self.status = np.zeros(plan.size, np.int8)
         self.todo: list[int] = []
         self.convergence = self.failure = ""
@@ -229,8 +232,10 @@ class _Runner:
         ds = dataset(plan, self.flat, self.status, attrs)
         slow = int(np.sum(self.status == NOT_CONVERGED))
         if slow:
-            worst = np.nanmax(self.flat[:, -1])
-            warnings.warn(f"{slow} of {n} cases not converged (error estimate up to {worst:.1e} > tolerance "
-                          f"{plan.numerics.tolerance:g}; see the variable error_estimate); first: "
-                          f"{self.convergence}", ConvergenceWarning, stacklevel=3)
+            nu = plan.numerics
+            estimates = [k for k in ds.data_vars if str(k).startswith("error_estimate")]
+            warnings.warn(f"{slow} of {n} cases not converged (an error estimate above its tolerance, "
+                          f"{nu.tolerance:g} for E_b/c_b, {nu.waveform_tolerance:g} for the waveform outputs; "
+                          f"see the variables {', '.join(estimates)}); first: {self.convergence}",
+                          ConvergenceWarning, stacklevel=3)
         return ds if self.store is None else self.store.finish(ds)

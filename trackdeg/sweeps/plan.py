@@ -20,7 +20,7 @@ import xarray as xr
 from ..moving import SPEED_UNIT_WARNING, Numerics
 from ..parameters import UNITS, Track, Wheel, parameters_dict, with_parameters
 from ..rail import check_beam, critical_speed
-from .cases import FAILED, VARIABLES, check_outputs
+from .cases import FAILED, check_outputs, result_names, variable_attrs
 from .labels import SPEED_UNITS, coordinate, quote, si_name, speed_coords, to_si
 
 MAX_CASES = 100_000_000
@@ -256,9 +256,8 @@ def dataset(plan: Plan, flat: np.ndarray, status: np.ndarray, attrs: dict) -> xr
     """The labelled result: one variable per output over the plan's dimensions."""
     dims = [d for d, _ in plan.dims]
     data = {}
-    for k, name in enumerate(list(plan.outputs) + ["error_estimate"]):
-        units, long_name = VARIABLES[name]
-        data[name] = (dims, flat[:, k].reshape(plan.shape), {"units": units, "long_name": long_name})
+    for k, name in enumerate(result_names(plan.outputs)):
+        data[name] = (dims, flat[:, k].reshape(plan.shape), variable_attrs(name))
     if np.any(status == FAILED):
         data["failed"] = (dims, (status == FAILED).astype(np.int8).reshape(plan.shape),
                           {"units": "1", "long_name": "1 where the case could not be solved (outputs NaN)"})
