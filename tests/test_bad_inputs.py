@@ -348,6 +348,8 @@ def test_chapter_yaml(category, chapter, text, expect, stubbed, tmp_path, capsys
         given = {k: v for k, v in info.value.args[0].items() if k != "results_dir"}
         assert given and all(isinstance(v, (int, float, str, list, dict)) for v in given.values())
         assert not any(isinstance(v, bool) for v in given.values())
+        fields = given.get("overrides", {})
+        assert all(type(v) is float for v in fields.values()), fields  # a quoted number stored as float
         return
     status = stubbed.main(["rerun", chapter, "--params", str(params), "--output", str(out), "--no-html"])
     err = capsys.readouterr().err
@@ -377,3 +379,56 @@ def test_make_chapter_environment(name, out, expect, stubbed, root, monkeypatch,
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and all(w in err for w in expect), err
     assert not (root / "INJECTED").exists()
+
+
+def test_finished_store_of_other_code_is_recomputed(tmp_path, monkeypatch):
+    """Category 1 in-process (the killed-and-resumed runs of edited code: tests/test_sweep_store.py)."""
+    from trackdeg.sweeps import cases, engine, store
+
+    def code(name):
+        for module in (cases, engine, store):
+            monkeypatch.setattr(module, "code_fingerprint", lambda: name)
+
+    kw = dict(speed=[30.0], ballast_stiffness=[5e7, 6e7], client="serial", progress=False, store=tmp_path / "a.nc")
+    code("old")
+    assert td.sweep(**kw).attrs["sweep_code"] == "old"
+    code("new")
+    with pytest.warns(td.sweeps.StoreWarning, match="other trackdeg code"):
+        assert td.sweep(**kw).attrs["sweep_code"] == "new"
+    assert td.sweep(**kw).attrs["sweep_code"] == "new"  # served as is only when the code matches
+
+
+@pytest.mark.parametrize("damage", ["flip", "swap"])
+def test_damaged_or_swapped_chunk_is_recomputed(damage, tmp_path, monkeypatch):
+    """Category 4 in-process: a sweep interrupted after three chunks, a chunk damaged, the rerun."""
+    import netCDF4
+
+    from trackdeg.sweeps import store
+
+    kw = dict(speed=[30.0], ballast_stiffness=[4e7, 5e7, 6e7, 7e7], client="serial", progress=False,
+              chunk_size=1, store=tmp_path / "a.nc")
+    clean = td.sweep(**{**kw, "store": None})
+    write, written = store.Store.write, []
+
+    def interrupted(self, result):
+        write(self, result)
+        written.append(result.index)
+        if len(written) == 3:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(store.Store, "write", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        td.sweep(**kw)
+    monkeypatch.setattr(store.Store, "write", write)
+    chunks = sorted(store.parts_directory(tmp_path / "a.nc").glob("chunk-*.nc"))
+    assert len(chunks) == 3
+    if damage == "flip":
+        with netCDF4.Dataset(chunks[0], "a") as nc:
+            nc["values"][0, 0] = nc["values"][0, 0] * (1 + 1e-12)
+    else:
+        chunks[0].rename(tmp_path / "x.nc")
+        chunks[1].rename(chunks[0])
+        (tmp_path / "x.nc").rename(chunks[1])
+    with pytest.warns(td.sweeps.StoreWarning, match="damaged|misplaced"):
+        resumed = td.sweep(**kw)
+    np.testing.assert_array_equal(resumed.energy_per_unit_damping.values, clean.energy_per_unit_damping.values)
