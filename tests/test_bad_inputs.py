@@ -323,6 +323,13 @@ YAML = [
     (10, "explorer", "speed_max_kmh: 10\n", ["speed_max_kmh", "speed_min_kmh"]),
     (10, "explorer", "workers: 0\n", ["workers", ">= 1"]),
     (10, "sensitivity", "seed: 0\n", None),
+    (10, "sensitivity", "rail_upper: '60E2'\n", ["rail_upper", "rail profile", "60E1 (paper)"]),
+    (10, "sensitivity", "rail_upper: 60E1\n", ["rail_upper", "600.0", "quote it"]),
+    (10, "sensitivity", "rail_upper: '60E1'\n", None),
+    (10, "sensitivity", "log_uniform: pad_stiffness pad_dampin\n", ["log_uniform", "'pad_dampin'"]),
+    (10, "sensitivity", "log_uniform: ''\n", None),
+    (10, "beyond_linear", "ranking_parameters: [ballast_stiffness, wheel_mas]\n", ["ranking_parameters[1]",
+                                                                                  "'wheel_mas'"]),
     (10, "verification", "time_step: 0\n", ["time_step", "> 0"]),
     (10, "beyond_linear", "contact_speeds_kmh: [100, -155]\n", ["contact_speeds_kmh[1]", ">= 0"]),
 ]

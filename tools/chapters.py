@@ -132,7 +132,8 @@ def _coerce(name: str, value, default):
         return float(value)
     if isinstance(default, int) and not isinstance(default, bool) and number and float(value).is_integer():
         return int(value)
-    raise DriverError(f"{name} must be a {type(default).__name__} like {default!r}; got {value!r}")
+    hint = " (quote it: YAML reads an unquoted 60E1 as the number 600.0)" if isinstance(default, str) else ""
+    raise DriverError(f"{name} must be a {type(default).__name__} like {default!r}; got {value!r}{hint}")
 
 
 def check_params(chapter: Chapter, params: dict) -> dict:
@@ -187,6 +188,8 @@ def _check_knob(name: str, value, default, about: str):
             return trackdeg.rail.check_beam(value)
         except ValueError as exc:
             raise DriverError(f"{exc}{about}") from None
+    if isinstance(default, str):
+        _check_names(name, value, default, about)
     if not _is_number(value):
         return value
     if not math.isfinite(value):
@@ -200,6 +203,19 @@ def _check_knob(name: str, value, default, about: str):
     if value < low:
         raise DriverError(f"{name} = {value!r} is out of range: it must be {bound}{about}")
     return value
+
+
+def _check_names(name: str, value: str, default: str, about: str) -> None:
+    """A knob naming rail profiles or Track/Wheel fields (as its default does) names only valid ones."""
+    import trackdeg as td
+    for kind, valid in (("rail profile", td.RAIL_PROFILES), ("Track/Wheel field", td.PARAMETERS)):
+        words = [default] if kind == "rail profile" else default.split()
+        given = [value] if kind == "rail profile" else value.split()
+        if words and all(w in valid for w in words):
+            bad = [g for g in given if g not in valid]
+            if bad:
+                raise DriverError(f"{name}: {', '.join(map(repr, bad))} is not a {kind}; valid: "
+                                  f"{', '.join(sorted(valid))}{about}")
 
 
 def _grid_calls(path: Path) -> list[dict]:

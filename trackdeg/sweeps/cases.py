@@ -77,8 +77,10 @@ def check_outputs(outputs) -> tuple:
 
 def evaluate(track: Track, wheel: Wheel, speed: float, outputs=SWEEP_OUTPUTS, *, beam="timoshenko",
              numerics: Numerics = DEFAULT_NUMERICS, warn: bool = True) -> dict:
-    """The ``outputs`` (names of VARIABLES) of one case, plus its error estimate, as floats.
+    """The ``outputs`` (names of VARIABLES) of one case, plus their error estimates, as floats.
 
+    Keys: the outputs, ``error_estimate`` (E_b/c_b's, the solver's) and
+    ``error_estimate_<output>`` for each waveform output (:func:`result_names`).
     The case is solved once and each quantity computed at most once. With
     ``warn`` a :class:`ConvergenceWarning` per estimate above its tolerance
     (and the speed-unit hint of :func:`trackdeg.check_speed`).
