@@ -107,7 +107,8 @@ def sweep(track: Track = NOMINAL_TRACK, wheel: Wheel = NOMINAL_WHEEL, *, cases=N
     Returns
     -------
     xarray.Dataset
-        One variable per output (plus ``error_estimate``) over the swept
+        One variable per output (plus ``error_estimate`` and, for a waveform
+        output, ``error_estimate_<output>``) over the swept
         dimensions, every variable and coordinate with ``units`` and
         ``long_name``; the fixed parameters, beam, numerics and sweep size as
         attributes. A ``speed`` dimension (m/s) gets a ``speed_kmh``

@@ -53,8 +53,10 @@ def speed_sweep(track: Track = NOMINAL_TRACK, wheel: Wheel = NOMINAL_WHEEL, spee
 
     Returns a Dataset with dimension ``speed`` and the VARIABLES (the dynamic
     stiffness only with ``stiffness=True``), each with ``units`` and
-    ``long_name``; the parameters, beam and numerics are global attributes. A
-    non-converged case warns once per sweep with the first warning.
+    ``long_name``, and their error estimates (``error_estimate`` of E_b/c_b,
+    ``error_estimate_<output>`` of the waveform outputs); the parameters, beam
+    and numerics are global attributes. A non-converged case warns once per
+    sweep with the first warning.
     """
     speeds = DEFAULT_SPEEDS if speeds is None else speeds
     outputs = SWEEP_OUTPUTS + (STIFFNESS_OUTPUTS if stiffness else ())
