@@ -283,7 +283,7 @@ YAML = [
     (5, "model", "speed_step_kmh: '5'\n", ["speed_step_kmh", "float"]),
     (5, "model", "speed_step_kmh: true\n", ["speed_step_kmh"]),
     (5, "model", "ballast_stifness: 5e7\n", ["ballast_stifness", "valid"]),
-    (5, "model", "results_dir: /tmp\n", ["results_dir", "OUT"]),
+    (5, "model", "results_dir: elsewhere\n", ["results_dir", "OUT"]),
     (5, "model", "- 1\n- 2\n", ["mapping"]),
     (5, "model", "a: [unclosed\n", ["cannot read"]),
     (5, "notes", "ballast_stiffness: 5e7\n", ["ballast_stiffness"]),
