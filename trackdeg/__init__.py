@@ -15,6 +15,7 @@ from .energy import (
     load_work,
     pad_dissipation,
 )
+from .grids import stepped_values
 from .moving import DEFAULT_NUMERICS, ConvergenceWarning, Numerics, Solution, check_speed, solve
 from .parameters import (
     NOMINAL_TRACK,

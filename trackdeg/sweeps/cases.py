@@ -1,4 +1,4 @@
-"""One case and one chunk of cases: each requested output computed once, warnings captured once.
+"""One case and one chunk of cases: each requested output computed once, its verdicts returned.
 
 A *case* is one track, wheel and speed; a *chunk* is a run of consecutive
 cases of a sweep, the unit of work of every executor (one Dask task, one
@@ -7,7 +7,6 @@ stored file). This module is what runs in a worker process.
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import functools
 import hashlib
@@ -16,10 +15,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..accuracy import WAVEFORM_OUTPUTS, output_errors, output_messages
 from ..energy import energy_per_unit_damping
-from ..moving import DEFAULT_NUMERICS, ConvergenceWarning, Numerics, solve
+from ..moving import DEFAULT_NUMERICS, ConvergenceWarning, Numerics, check_speed, convergence_messages, solve_quietly
 from ..parameters import Track, Wheel, with_parameters
-from ..stiffness import dynamic_stiffness_variation, static_stiffness
+from ..rail import check_beam
+from ..stiffness import dynamic_stiffness_variation, static_stiffness_verdict
 
 VARIABLES = {
     "energy_per_unit_damping": ("m2 s-1", "ballast dissipation per wheel passage per unit ballast damping E_b/c_b"),
@@ -34,13 +35,34 @@ VARIABLES = {
     "static_stiffness_sleeper": ("N/m", "static track stiffness with the load above a sleeper"),
     "static_stiffness_midspan": ("N/m", "static track stiffness with the load at midspan"),
 }
-"""Quantities a case can return: name -> (units, long_name)."""
+"""Quantities a case can return: name -> (units, long_name); each waveform output of a sweep also gets
+its own error estimate, ``error_estimate_<output>`` (:func:`result_names`)."""
 SWEEP_OUTPUTS = ("energy_per_unit_damping", "ballast_energy", "contact_force_range")
 """What :func:`trackdeg.speed_sweep` returns, besides the error estimate (and the dynamic stiffness on request)."""
 STIFFNESS_OUTPUTS = ("dynamic_stiffness_variation_1", "dynamic_stiffness_variation_2")
 
 OK, NOT_CONVERGED, FAILED = 0, 1, 2
 """Case status codes stored with every chunk."""
+
+
+def estimate_name(output: str) -> str:
+    """Name of the variable holding the error estimate of a waveform output."""
+    return f"error_estimate_{output}"
+
+
+def result_names(outputs) -> tuple:
+    """What a case returns for ``outputs`` (checked), in order: the outputs, ``error_estimate`` (E_b/c_b's,
+    the solver's), then the estimate of each waveform output (:data:`trackdeg.accuracy.WAVEFORM_OUTPUTS`)."""
+    return (*outputs, "error_estimate", *(estimate_name(o) for o in outputs if o in WAVEFORM_OUTPUTS))
+
+
+def variable_attrs(name: str) -> dict:
+    """``units`` and ``long_name`` of a result name."""
+    if name.startswith("error_estimate_"):
+        return {"units": "1", "long_name": f"relative error estimate of {name[len('error_estimate_'):]} "
+                                           "(change with the upper harmonics left out, trackdeg.accuracy)"}
+    units, long_name = VARIABLES[name]
+    return {"units": units, "long_name": long_name}
 
 
 def check_outputs(outputs) -> tuple:
@@ -55,12 +77,29 @@ def check_outputs(outputs) -> tuple:
 
 def evaluate(track: Track, wheel: Wheel, speed: float, outputs=SWEEP_OUTPUTS, *, beam="timoshenko",
              numerics: Numerics = DEFAULT_NUMERICS, warn: bool = True) -> dict:
-    """The ``outputs`` (names of VARIABLES) of one case, plus its error estimate, as floats.
+    """The ``outputs`` (names of VARIABLES) of one case, plus their error estimates, as floats.
 
-    The case is solved once and each quantity computed at most once.
+    Keys: the outputs, ``error_estimate`` (E_b/c_b's, the solver's) and
+    ``error_estimate_<output>`` for each waveform output (:func:`result_names`).
+    The case is solved once and each quantity computed at most once. With
+    ``warn`` a :class:`ConvergenceWarning` per estimate above its tolerance
+    (and the speed-unit hint of :func:`trackdeg.check_speed`).
     """
+    if warn:
+        check_speed(track, speed, check_beam(beam))
+    values, messages = evaluate_case(track, wheel, speed, outputs, beam=beam, numerics=numerics)
+    for message in messages if warn else ():
+        warnings.warn(message, ConvergenceWarning, stacklevel=2)
+    return values
+
+
+def evaluate_case(track: Track, wheel: Wheel, speed: float, outputs=SWEEP_OUTPUTS, *, beam="timoshenko",
+                  numerics: Numerics = DEFAULT_NUMERICS) -> tuple[dict, list[str]]:
+    """:func:`evaluate` without warnings: the values and the convergence verdicts (messages, empty when
+    converged) as return values, so that cases evaluated concurrently in threads each keep their own."""
     outputs = check_outputs(outputs)
-    sol = solve(track, wheel, speed, beam=beam, numerics=numerics, warn=warn)
+    sol = solve_quietly(track, wheel, speed, beam, numerics)
+    messages = convergence_messages(sol)
     out = {"error_estimate": max(sol.error_estimates.values(), default=0.0)}
     wanted = set(outputs)
     if wanted & {"energy_per_unit_damping", "ballast_energy"}:
@@ -73,30 +112,16 @@ def evaluate(track: Track, wheel: Wheel, speed: float, outputs=SWEEP_OUTPUTS, *,
     if wanted & {"dynamic_stiffness_variation_1", "dynamic_stiffness_variation_2"}:
         d1, d2 = dynamic_stiffness_variation(sol) if speed else (0.0, 0.0)
         out.update(dynamic_stiffness_variation_1=d1, dynamic_stiffness_variation_2=d2)
-    if "static_stiffness_sleeper" in wanted:
-        out["static_stiffness_sleeper"] = static_stiffness(track, 0.0, beam=beam)
-    if "static_stiffness_midspan" in wanted:
-        out["static_stiffness_midspan"] = static_stiffness(track, track.sleeper_spacing / 2, beam=beam)
-    return {k: out[k] for k in (*outputs, "error_estimate")}
-
-
-@contextlib.contextmanager
-def captured_warnings():
-    """Record the convergence warnings of the cases evaluated inside (the one place that does).
-
-    Yields a list that receives each :class:`ConvergenceWarning` message;
-    the speed-unit warning is dropped (the sweep's plan gives it once), any
-    other warning is passed on when the block ends.
-    """
-    messages: list[str] = []
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        yield messages
-    for w in caught:
-        if issubclass(w.category, ConvergenceWarning):
-            messages.append(str(w.message))
-        elif not (w.category is UserWarning and "is very high" in str(w.message)):
-            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    for name, position in (("static_stiffness_sleeper", 0.0), ("static_stiffness_midspan", track.sleeper_spacing / 2)):
+        if name in wanted:
+            out[name], note = static_stiffness_verdict(track, position, beam=beam)
+            messages += [note] if note else []
+    wave = [o for o in outputs if o in WAVEFORM_OUTPUTS]
+    if wave:  # each waveform output its own estimate and verdict (they converge as 1/N_t)
+        errors = output_errors(sol, wave)
+        messages += output_messages(sol, errors)
+        out.update({estimate_name(k): v for k, v in errors.items()})
+    return {k: out[k] for k in result_names(outputs)}, messages
 
 
 class CaseError(ValueError):
@@ -115,7 +140,7 @@ class ChunkResult:
     """What evaluating one chunk returns: a few floats per case and the first messages."""
 
     index: int
-    values: np.ndarray          # (cases, outputs + 1): the outputs, then the error estimate
+    values: np.ndarray          # (cases, result_names(outputs)): the outputs, then the error estimates
     status: np.ndarray          # (cases,) OK, NOT_CONVERGED or FAILED
     convergence: str = ""       # the first convergence warning of the chunk
     failure: str = ""           # the first error of a FAILED case, with its offset in the chunk
@@ -131,21 +156,22 @@ def evaluate_chunk(index: int, start: int, track: Track, wheel: Wheel, speed, na
     ``on_error="nan"`` a case that raises ValueError gets NaN and status
     FAILED instead of ending the sweep.
     """
-    values = np.full((len(matrix), len(outputs) + 1), np.nan)
+    values = np.full((len(matrix), len(result_names(outputs))), np.nan)
     status = np.zeros(len(matrix), np.int8)
     failure = convergence = ""
     for j, row in enumerate(matrix):
         case = dict(zip(names, row.tolist()))
         v = case.pop("speed", speed)
-        with captured_warnings() as messages:
-            try:
-                t, w = with_parameters(track, wheel, **case)
-                values[j] = list(evaluate(t, w, v, outputs, beam=beam, numerics=numerics).values())
-            except ValueError as exc:
-                if on_error != "nan":
-                    raise CaseError(start + j, str(exc)) from None
-                status[j] = FAILED
-                failure = failure or f"case {start + j}: {exc}"
+        messages = []
+        try:
+            t, w = with_parameters(track, wheel, **case)
+            result, messages = evaluate_case(t, w, v, outputs, beam=beam, numerics=numerics)
+            values[j] = list(result.values())
+        except ValueError as exc:
+            if on_error != "nan":
+                raise CaseError(start + j, str(exc)) from None
+            status[j] = FAILED
+            failure = failure or f"case {start + j}: {exc}"
         if messages and status[j] == OK:
             status[j] = NOT_CONVERGED
             convergence = convergence or messages[0]
