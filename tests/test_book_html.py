@@ -249,6 +249,8 @@ def test_chromium_typesets_math(rendered, html_dir):
         if math_nodes:
             typeset_pages += 1
             assert containers >= math_nodes, f"{docname}: {containers} of {math_nodes} typeset"
+        errors = re.findall(r'<mjx-merror[^>]*data-mjx-error="([^"]*)"', dom) or re.findall(r"<mjx-merror", dom)
+        assert not errors, f"{docname}: MathJax could not typeset {len(errors)} formula(s): {errors[:3]}"
         text = _strip_code(dom)
         for raw in ("$$", "\\[", "\\(", "\\begin{"):
             assert raw not in text, f"{docname}: raw math {raw!r} left in the page"
