@@ -285,3 +285,28 @@ def test_peak_speed_is_the_largest_value_refined_or_the_end():
     peaked = np.array([0, 1, 5, 9, 5, 1, 0, 0, 0, 0, 0.0])   # symmetric peak at x = 3
     da = xr.DataArray(np.array([rising, peaked]), dims=("case", "speed"), coords={"speed": x})
     np.testing.assert_allclose(measures.peak_speed(da).values, [10.0, 3.0])
+
+
+def test_claims_and_trend_tables_wrap_their_quotes_in_a_bounded_column():
+    import pandas as pd
+
+    frame = pd.DataFrame({"paper's words": ["a long quote " * 12], "paper": ["2–3"], "ours": [2.47]})
+    html = claims.styled(frame).to_html()
+    assert "td.col0" in html and "max-width" in html  # the quote column wraps within a width
+    assert "td.col1" in html and "td.col2" not in html  # text columns only, numbers keep their width
+    # the trend table keeps the wrapping through the renames and .style calls a chapter makes
+    trend = claims._table_type()(pd.DataFrame({"paper": ["q " * 40], "verdict": ["agrees"]}, index=["k_b"]))
+    styled = trend.rename(index=str.upper).style.format({})
+    assert "white-space: normal" in styled.to_html() and "td.col0" in styled.to_html()
+
+
+def test_factor_table_in_engineering_units_explains_the_rail_factor():
+    import trackdeg as td
+
+    rows = tables.factor_table(td.design_factors())
+    kb = rows.loc["$k_b$"]
+    assert (kb["lower"], kb["upper"], kb["unit"]) == ("30", "200", "MN/m")
+    rail = rows.loc["rail profile"]
+    assert rail["lower"] == "54E1 (paper)" and "u = 0" in rail["distribution"] and "u = 1" in rail["distribution"]
+    assert tables.short_label("ballast_stiffness") == "ballast stiffness $k_b$"
+    assert tables.short_label("rail_profile") == "rail profile"

@@ -37,11 +37,11 @@ EXPLORER_LEVELS = {
 stiffness with two steps between, the soft and the nominal pad, Table 1's sleeper spacings, and
 the nominal ballast damping halved and doubled."""
 
-_SLIDERS = {  # name: (label, unit shown, factor from SI)
-    "ballast_stiffness": ("ballast stiffness k_b", "MN/m", 1e-6),
-    "pad_stiffness": ("pad stiffness k_p", "MN/m", 1e-6),
-    "sleeper_spacing": ("sleeper spacing l_s", "m", 1.0),
-    "ballast_damping": ("ballast damping c_b", "kN s/m", 1e-3),
+_SLIDERS = {  # name: (label as HTML, unit shown, factor from SI)
+    "ballast_stiffness": ("ballast stiffness <i>k</i><sub>b</sub>", "MN/m", 1e-6),
+    "pad_stiffness": ("pad stiffness <i>k</i><sub>p</sub>", "MN/m", 1e-6),
+    "sleeper_spacing": ("sleeper spacing <i>l</i><sub>s</sub>", "m", 1.0),
+    "ballast_damping": ("ballast damping <i>c</i><sub>b</sub>", "kN s/m", 1e-3),
 }
 
 
@@ -90,6 +90,11 @@ def explorer_grid(track: Track = NOMINAL_TRACK, wheel: Wheel = NOMINAL_WHEEL, sp
     return ds
 
 
+def _slider(name: str) -> tuple[str, str, float]:
+    """Label (HTML), unit and factor from SI of a slider; an unknown parameter shows its name in SI units."""
+    return _SLIDERS.get(name, (name.replace("_", " "), "SI", 1.0))
+
+
 def explorer_html(grid: xr.Dataset, reference: dict | None = None, element_id: str = "td-explorer") -> str:
     """A self-contained HTML fragment that draws ``grid`` (from :func:`explorer_grid`) with sliders.
 
@@ -117,8 +122,8 @@ def explorer_html(grid: xr.Dataset, reference: dict | None = None, element_id: s
         "speeds": [float(v) for v in grid["speed_kmh"].values],
         "energy": np.round(energy.values.reshape(-1, grid.sizes["speed_kmh"]) * 1e4, 5).tolist(),
         "f1": np.round(grid["first_resonance"].transpose(*dims).values.ravel(), 3).tolist(),
-        "sliders": [{"name": d, "label": _SLIDERS.get(d, (d, "SI", 1.0))[0], "unit": _SLIDERS.get(d, (d, "SI", 1))[1],
-                     "values": [float(v) * _SLIDERS.get(d, (d, "SI", 1.0))[2] for v in grid[d].values],
+        "sliders": [{"name": d, "label": _slider(d)[0], "unit": _slider(d)[1],
+                     "values": [float(v) * _slider(d)[2] for v in grid[d].values],
                      "si": [float(v) for v in grid[d].values], "ref": ref[d]} for d in dims],
     }
     return (_TEMPLATE.replace("__ID__", element_id)
@@ -128,7 +133,8 @@ def explorer_html(grid: xr.Dataset, reference: dict | None = None, element_id: s
 _TEMPLATE = """<div id="__ID__" class="td-explorer" style="font-size:0.9em;max-width:720px">
 <form class="td-controls"
  style="display:grid;grid-template-columns:13em 1fr 7em;gap:0.2em 0.6em;align-items:center"></form>
-<svg class="td-plot" viewBox="0 0 720 400" width="100%" role="img" aria-label="E_b/c_b against speed"
+<svg class="td-plot" viewBox="0 0 720 400" width="100%" role="img"
+ aria-label="dissipation per unit ballast damping against speed"
  style="background:#fff;border:1px solid #ddd"></svg>
 <p class="td-caption" style="margin:0.3em 0"></p>
 </div>
@@ -138,9 +144,10 @@ _TEMPLATE = """<div id="__ID__" class="td-explorer" style="font-size:0.9em;max-w
   const form = root.querySelector("form"), svg = root.querySelector("svg"), cap = root.querySelector(".td-caption");
   const W = 720, H = 400, L = 64, R = 16, T = 16, B = 48, NS = "http://www.w3.org/2000/svg";
   const inputs = {};
+  const SUB = t => '<tspan baseline-shift="sub" font-size="9">' + t + '</tspan>';
   function slider(name, label, max, value, text) {
     const id = "__ID__-" + name, lab = document.createElement("label"), out = document.createElement("output");
-    lab.htmlFor = id; lab.textContent = label;
+    lab.htmlFor = id; lab.innerHTML = label;
     const inp = document.createElement("input");
     Object.assign(inp, {type: "range", id: id, name: name, min: 0, max: max, step: 1, value: value});
     inp.addEventListener("input", () => { out.textContent = text(+inp.value); draw(); });
@@ -183,21 +190,24 @@ _TEMPLATE = """<div id="__ID__" class="td-explorer" style="font-size:0.9em;max-w
       el("text", {x: L - 6, y: Y(v) + 4, "text-anchor": "end", "font-size": 12}, fmt(v)); });
     el("text", {x: (L + W - R) / 2, y: H - 10, "text-anchor": "middle", "font-size": 13}, "speed (km/h)");
     el("text", {x: 14, y: (T + H - B) / 2, "text-anchor": "middle", "font-size": 13,
-                transform: "rotate(-90 14 " + (T + H - B) / 2 + ")"}, "E_b/c_b (10\\u207b\\u2074 m\\u00b2/s)");
+                transform: "rotate(-90 14 " + (T + H - B) / 2 + ")"}).innerHTML =
+      "<tspan font-style=\\"italic\\">E</tspan>" + SUB("b") + "/<tspan font-style=\\"italic\\">c</tspan>" + SUB("b")
+      + " (10\\u207b\\u2074 m\\u00b2/s)";
     const ls = D.sliders.find(s => s.name === "sleeper_spacing");
     const spacing = ls ? ls.si[+inputs.sleeper_spacing.value] : NaN, f1 = D.f1[k], lines = [];
     [1, 2, 3].forEach(m => { const v = 3.6 * f1 * spacing / m;
       if (v >= x0 && v <= x1) { lines.push(m); el("line", {class: "td-resonance", x1: X(v), x2: X(v), y1: T, y2: H - B,
         stroke: "#c0392b", "stroke-dasharray": "5 4"});
-        el("text", {x: X(v) + 3, y: T + 12 + 14 * (m - 1), "font-size": 12, fill: "#c0392b"},
-           m === 1 ? "f\\u2081 l_s" : "f\\u2081 l_s/" + m); } });
+        el("text", {x: X(v) + 3, y: T + 12 + 14 * (m - 1), "font-size": 12, fill: "#c0392b"}).innerHTML =
+           "<tspan font-style=\\"italic\\">f</tspan>\\u2081<tspan font-style=\\"italic\\"> l</tspan>" + SUB("s")
+           + (m === 1 ? "" : "/" + m); } });
     const path = e => e.slice(i0, i1 + 1).map((y, j) => (j ? "L" : "M") + X(D.speeds[i0 + j]).toFixed(1) + " "
                                                  + Y(y).toFixed(1)).join(" ");
     el("path", {class: "td-reference", d: path(ref), fill: "none", stroke: "#999", "stroke-width": 1.5});
     el("path", {class: "td-curve", d: path(cur), fill: "none", stroke: "#1f4e9c", "stroke-width": 2.5});
-    cap.textContent = "Blue: the design set by the sliders; grey: the reference design. Dashed: speeds at which "
-      + "the sleeper-passing frequency v/l_s (or a multiple of it) meets the first wheel/track resonance f\\u2081 = "
-      + f1.toFixed(1) + " Hz of the blue design.";
+    cap.innerHTML = "Blue: the design set by the sliders; grey: the reference design. Dashed: speeds at which "
+      + "the sleeper-passing frequency <i>v</i>/<i>l</i><sub>s</sub> (or a multiple of it) meets the first "
+      + "wheel/track resonance <i>f</i><sub>1</sub> = " + f1.toFixed(1) + " Hz of the blue design.";
   }
   draw();
 })();

@@ -11,6 +11,7 @@ true when a chapter is rerun with other parameters.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -29,6 +30,60 @@ from .words import (  # noqa: F401
     summary,
     trend_word,
 )
+
+QUOTE_COLUMNS = ("paper's words", "paper", "how it is recomputed")
+"""Columns of the claims and trend tables that hold sentences (wrapped, given a width)."""
+
+
+def styled(frame, wrap=QUOTE_COLUMNS):
+    """A table of sentences as a pandas Styler that reads in a book column.
+
+    Sentence columns (``wrap`` that are text) wrap within a bounded width, headers
+    wrap too, and cells are padded and ruled, so that a quote never runs into the
+    next column.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+    wrap : sequence of str
+        Column names to wrap as sentences.
+
+    Returns
+    -------
+    pandas.io.formats.style.Styler
+    """
+    import pandas as pd
+    from pandas.io.formats.style import Styler
+
+    plain = pd.DataFrame(frame)
+    styles = [{"selector": "", "props": "border-collapse: collapse; font-size: 0.9em; margin-bottom: 1em;"},
+              {"selector": "th", "props": "white-space: normal; text-align: left; vertical-align: bottom; "
+                                          "padding: 0.3em 0.5em; border-bottom: 1px solid #999;"},
+              {"selector": "td", "props": "vertical-align: top; padding: 0.3em 0.5em; border-bottom: 1px solid #ddd;"}]
+    for i, name in enumerate(plain.columns):
+        if name in wrap and not pd.api.types.is_numeric_dtype(plain[name]):
+            styles.append({"selector": f"td.col{i}",
+                           "props": "white-space: normal; min-width: 14em; max-width: 22em; overflow-wrap: anywhere;"})
+    return Styler(plain).set_table_styles(styles)
+
+
+@functools.cache
+def _table_type():
+    """A DataFrame whose ``.style`` is :func:`styled` (kept by rename, loc, ...)."""
+    import pandas as pd
+
+    class SentenceTable(pd.DataFrame):
+        """A pandas DataFrame of sentences whose ``.style`` wraps them (:func:`styled`)."""
+
+        @property
+        def _constructor(self):
+            return SentenceTable
+
+        @property
+        def style(self):
+            return styled(self)
+
+    return SentenceTable
 
 TESTS = ("within", "overlaps", "below", "at_least", "holds")
 
@@ -392,7 +447,7 @@ def trend_table(oat, negligible: float = 0.1, trends=TRENDS):
     Returns
     -------
     pandas.DataFrame
-        Index: parameter name.
+        Index: parameter name; its ``.style`` wraps the quotes (:func:`styled`).
     """
     import pandas as pd
 
@@ -409,8 +464,8 @@ def trend_table(oat, negligible: float = 0.1, trends=TRENDS):
             verdict = assess(Claim(name, "", quote, "", "holds"), share >= required and effect >= negligible)
         at = int(spread.sel(parameter=name).argmax("speed"))
         rows.append({"parameter": name, "paper": quote,
-                     "share of speeds where E rises with it": float((ms.trend(moving, name) > 0).mean()),
-                     "max Δ/Δ_kb at 80/140/250 km/h": effect,
-                     "max spread/nominal, all speeds": float(spread.sel(parameter=name).max()),
-                     "at speed (km/h)": float(spread.speed_kmh[at]), "verdict": verdict})
-    return pd.DataFrame(rows).set_index("parameter")
+                     "share of speeds where E rises": float((ms.trend(moving, name) > 0).mean()),
+                     "max Δ/Δ_kb (80, 140, 250 km/h)": effect,
+                     "max spread / nominal": float(spread.sel(parameter=name).max()),
+                     "at (km/h)": float(spread.speed_kmh[at]), "verdict": verdict})
+    return _table_type()(pd.DataFrame(rows).set_index("parameter"))

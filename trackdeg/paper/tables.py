@@ -83,6 +83,19 @@ def label(name: str, unit: bool = True) -> str:
     return f"{text} ({disp})" if unit and disp not in ("", "–") else text
 
 
+SHORT_NAMES = {"ballast_stiffness": "ballast stiffness", "ballast_damping": "ballast damping",
+               "pad_stiffness": "pad stiffness", "pad_damping": "pad damping", "sleeper_mass": "sleeper mass",
+               "sleeper_spacing": "sleeper spacing", "wheel_mass": "unsprung mass", "rail_profile": "rail profile"}
+"""Short names of the design parameters for legends and tick labels."""
+
+
+def short_label(name: str) -> str:
+    """Legend label of a design parameter: "ballast stiffness $k_b$", "rail profile"."""
+    sym = SYMBOLS[name][0] if name in SYMBOLS else ""
+    text = SHORT_NAMES.get(name, name.replace("_", " "))
+    return f"{text} {sym}" if sym.startswith("$") else text
+
+
 def display(name: str, value: float) -> float:
     """``value`` (SI) in the display unit of ``name``."""
     return float(value) * SYMBOLS[name][3]
@@ -346,3 +359,33 @@ def markdown(frame, index: bool = True) -> str:
         cells = ([str(key)] if index else []) + [str(v) for v in row.values]
         lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
     return "\n".join(lines)
+
+
+def factor_table(factors):
+    """The factors of a Sobol study in engineering units: symbol, meaning, range, unit, distribution.
+
+    Parameters
+    ----------
+    factors : sequence of trackdeg.Factor
+        E.g. from :func:`trackdeg.design_factors`; bounds in SI units.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per factor (index: its symbol), the bounds in the unit of
+        :data:`SYMBOLS`; the rail factor's bounds are its two profiles, and its
+        distribution says how the section moves between them.
+    """
+    import pandas as pd
+
+    rows = []
+    for f in factors:
+        sym, meaning, unit, scale, _ = SYMBOLS.get(f.name, (f.name, f.long_name, f.units, 1.0, ""))
+        if f.profiles:
+            rows.append({"factor": sym, "meaning": meaning, "lower": f.profiles[0], "upper": f.profiles[1],
+                         "unit": "–", "distribution": f"{f.scale} u in [{f.lower:g}, {f.upper:g}]: EI and ρA "
+                         "move linearly from the lower profile (u = 0) to the upper one (u = 1)"})
+            continue
+        rows.append({"factor": sym, "meaning": meaning, "lower": _fmt(f.lower * scale),
+                     "upper": _fmt(f.upper * scale), "unit": unit, "distribution": f.scale})
+    return pd.DataFrame(rows).set_index("factor")

@@ -47,6 +47,26 @@ def trend_word(values, positions=None, fmt: str = "{:g}", unit: str = "", rel: f
     return "varies"
 
 
+def trend_verb(word: str) -> str:
+    """The verb for a :func:`trend_word`: "grows", "falls", "stays constant", "peaks at x", "varies"."""
+    verbs = {"growing": "grows", "falling": "falls", "constant": "stays constant"}
+    return verbs.get(word, word)
+
+
+def share_phrase(share: float, of: str = "the speeds", fmt: str = "{:.0f}") -> str:
+    """"at every one of the speeds", "at none of the speeds" or "at 93 % of the speeds" from a share in [0, 1]."""
+    if not 0.0 <= share <= 1.0:
+        raise ValueError(f"share_phrase needs a share in [0, 1]; got {share!r}")
+    percent = fmt.format(100 * share)
+    if share == 1.0:
+        return f"at every one of {of}"
+    if share == 0.0:
+        return f"at none of {of}"
+    if percent in (fmt.format(100), fmt.format(0)):  # rounds to an end but is not one
+        percent = f"{'nearly 100' if share > 0.5 else 'under 1'}"
+    return f"at {percent} % of {of}"
+
+
 def share_word(mask) -> str:
     """"always", "never" or "not always" for a boolean array (e.g. over speeds)."""
     m = np.asarray(mask, bool).ravel()
@@ -103,16 +123,19 @@ def signed_span(low: float, high: float, fmt: str = "{:.0f}", unit: str = "%") -
     return f"between {fmt.format(-low)} {unit} below and {fmt.format(high)} {unit} above".replace("  ", " ")
 
 
-def runs(values, fmt: str = "{:g}", unit: str = "km/h", empty: str = "none") -> str:
+def runs(values, fmt: str = "{:g}", unit: str = "km/h", empty: str = "none", step: float | None = None) -> str:
     """"80–95 and 245–300 km/h": sorted grid values joined into runs of neighbours.
 
-    Neighbours are values at most 1.01 times the grid's smallest step apart; a run
-    of one value prints as that value.
+    Neighbours are values at most 1.01 times the grid's step apart: ``step``, or by
+    default the smallest spacing of ``values`` (give ``step`` when the values are a
+    subset of a grid, else two values two steps apart read as neighbours); a run of
+    one value prints as that value.
     """
     x = np.unique(np.asarray(values, float))
     if x.size == 0:
         return empty
-    step = np.diff(x).min() if x.size > 1 else 0.0
+    if step is None:
+        step = np.diff(x).min() if x.size > 1 else 0.0
     breaks = np.flatnonzero(np.diff(x) > 1.01 * step) + 1 if x.size > 1 else []
     parts = [span(r[0], r[-1], fmt) for r in np.split(x, breaks)]
     return f"{listing(parts, fmt='{}')} {unit}".strip()
