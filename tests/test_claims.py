@@ -293,7 +293,7 @@ def test_claims_and_trend_tables_wrap_their_quotes_in_a_bounded_column():
     frame = pd.DataFrame({"paper's words": ["a long quote " * 12], "paper": ["2–3"], "ours": [2.47]})
     html = claims.styled(frame).to_html()
     assert "td.col0" in html and "max-width" in html  # the quote column wraps within a width
-    assert "td.col1" in html and "td.col2" not in html  # text columns only, numbers keep their width
+    assert "td.col1" not in html and "td.col2" not in html  # short text and numbers keep their width
     # the trend table keeps the wrapping through the renames and .style calls a chapter makes
     trend = claims._table_type()(pd.DataFrame({"paper": ["q " * 40], "verdict": ["agrees"]}, index=["k_b"]))
     styled = trend.rename(index=str.upper).style.format({})

@@ -31,22 +31,23 @@ from .words import (  # noqa: F401
     trend_word,
 )
 
-QUOTE_COLUMNS = ("paper's words", "paper", "how it is recomputed")
-"""Columns of the claims and trend tables that hold sentences (wrapped, given a width)."""
+SENTENCE_LENGTH = 40
+"""Text columns whose longest cell exceeds this many characters are sentences (wrapped, given a width)."""
 
 
-def styled(frame, wrap=QUOTE_COLUMNS):
+def styled(frame, sentence_length: int = SENTENCE_LENGTH):
     """A table of sentences as a pandas Styler that reads in a book column.
 
-    Sentence columns (``wrap`` that are text) wrap within a bounded width, headers
-    wrap too, and cells are padded and ruled, so that a quote never runs into the
-    next column.
+    Sentence columns (text whose longest cell exceeds ``sentence_length``
+    characters) wrap within a bounded width, headers wrap too, and cells are
+    padded, top-aligned and ruled, so that a quote never runs into the next
+    column and the table fits the text column.
 
     Parameters
     ----------
     frame : pandas.DataFrame
-    wrap : sequence of str
-        Column names to wrap as sentences.
+    sentence_length : int
+        Characters above which a text column counts as sentences.
 
     Returns
     -------
@@ -56,14 +57,16 @@ def styled(frame, wrap=QUOTE_COLUMNS):
     from pandas.io.formats.style import Styler
 
     plain = pd.DataFrame(frame)
-    styles = [{"selector": "", "props": "border-collapse: collapse; font-size: 0.9em; margin-bottom: 1em;"},
+    styles = [{"selector": "", "props": "border-collapse: collapse; font-size: 0.85em; margin-bottom: 1em;"},
               {"selector": "th", "props": "white-space: normal; text-align: left; vertical-align: bottom; "
-                                          "padding: 0.3em 0.5em; border-bottom: 1px solid #999;"},
-              {"selector": "td", "props": "vertical-align: top; padding: 0.3em 0.5em; border-bottom: 1px solid #ddd;"}]
+                                          "padding: 0.3em 0.45em; border-bottom: 1px solid #999;"},
+              {"selector": "th.row_heading", "props": "vertical-align: top; border-bottom: 1px solid #ddd;"},
+              {"selector": "td", "props": "vertical-align: top; padding: 0.3em 0.45em; border-bottom: 1px solid #ddd;"}]
     for i, name in enumerate(plain.columns):
-        if name in wrap and not pd.api.types.is_numeric_dtype(plain[name]):
+        text = plain[name].astype(str)
+        if not pd.api.types.is_numeric_dtype(plain[name]) and text.str.len().max() > sentence_length:
             styles.append({"selector": f"td.col{i}",
-                           "props": "white-space: normal; min-width: 14em; max-width: 22em; overflow-wrap: anywhere;"})
+                           "props": "white-space: normal; min-width: 10em; max-width: 18em; overflow-wrap: anywhere;"})
     return Styler(plain).set_table_styles(styles)
 
 

@@ -98,7 +98,8 @@ def client_for(client, n_workers, n_chunks, security=None):
         return
     kwargs = {"security": sec, "protocol": "tls"} if sec else {}
     with worker_environment(), _sigint_ignored():
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+        # ":0": any free port (None still binds 8787 and warns, on the page, when another cluster holds it)
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                                silence_logs=logging.CRITICAL, **kwargs)
     with cluster, Client(cluster, set_as_default=False, **({"security": sec} if sec else {})) as c:
         yield c
