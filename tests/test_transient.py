@@ -8,12 +8,14 @@ import pytest
 import trackdeg as td
 from trackdeg.transient import (
     CI_TRANSIENT,
+    PAD_FD_NUMERICS,
     BallastTransition,
     HarmonicIrregularity,
     RandomIrregularity,
     TransientNumerics,
     build_mesh,
     clamped_flexibility,
+    clamped_load_deflection,
     element_matrices,
     hertz_coefficient,
     solve_transient,
@@ -48,18 +50,43 @@ def test_clamped_flexibility_closed_forms():
     assert clamped_flexibility(TRACK, "timoshenko", h, 0.0) == 0.0
 
 
+def test_clamped_load_deflection_closed_forms_reciprocity_and_point_limit():
+    h, ei, kag = 0.1, TRACK.bending_stiffness, TRACK.shear_stiffness
+    # uniform load on the whole clamped-clamped element: int w = h^5/(720 EI) (+ h^3/(12 kAG), shear)
+    assert clamped_load_deflection(TRACK, "euler", h, 0, h, 0, h) == pytest.approx(h**5 / (720 * ei), rel=1e-12)
+    assert clamped_load_deflection(TRACK, "timoshenko", h, 0, h, 0, h) == pytest.approx(
+        h**5 / (720 * ei) + h**3 / (12 * kag), rel=1e-12)
+    for beam in ("euler", "timoshenko"):
+        # Maxwell-Betti: the load on [c, d] seen over [e, f] equals the load on [e, f] seen over [c, d]
+        assert clamped_load_deflection(TRACK, beam, h, 0.01, 0.03, 0.05, 0.08) == pytest.approx(
+            clamped_load_deflection(TRACK, beam, h, 0.05, 0.08, 0.01, 0.03), rel=1e-10)
+        # a short patch: the point flexibility
+        b = 1e-4
+        assert clamped_load_deflection(TRACK, beam, h, 0.03, 0.03 + b, 0.03, 0.03 + b) / b**2 == pytest.approx(
+            clamped_flexibility(TRACK, beam, h, (0.03 + b / 2) / h), rel=1e-3)
+
+
+def _static_contact_flexibility(beam, position, elements_per_bay, contact_path):
+    import scipy.sparse.linalg as spla
+    mesh = build_mesh(TRACK, beam, -40, 81, elements_per_bay, 0, 0.0)
+    first, nvec, local = mesh.load_vectors(np.array([position]), contact_path)
+    dofs = first[0] + np.arange(nvec.shape[1])
+    f = np.zeros(mesh.stiffness.shape[0])
+    f[dofs] = nvec[0]
+    u = spla.spsolve(mesh.stiffness.tocsc(), f)
+    return nvec[0] @ u[dofs] + local[0]
+
+
 @pytest.mark.parametrize("beam", ["timoshenko", "euler"])
 @pytest.mark.parametrize("position", [0.0, 0.3, 0.13])
 def test_finite_element_statics_match_the_influence_line(beam, position):
-    """The FE track's static deflection under the load equals eqs 46-52 (no mesh node at 0.13 m)."""
-    mesh = build_mesh(TRACK, beam, -40, 81, 6, 0, 0.0)
-    first, nvec, local = mesh.load_vectors(np.array([position]))
-    f = np.zeros(mesh.stiffness.shape[0])
-    f[first[0]:first[0] + 4] = nvec[0]
-    import scipy.sparse.linalg as spla
-    u = spla.spsolve(mesh.stiffness.tocsc(), f)
-    w = nvec[0] @ u[first[0]:first[0] + 4] + local[0]
-    assert w == pytest.approx(td.static_deflection(TRACK, 1.0, position, beam=beam), rel=1e-6)
+    """The FE track's static deflection under a point load equals eqs 46-52 (no mesh node at 0.13 m);
+    the spread contact's differs by the spreading only, a second-order error in h."""
+    exact = td.static_deflection(TRACK, 1.0, position, beam=beam)
+    assert _static_contact_flexibility(beam, position, 6, "point") == pytest.approx(exact, rel=1e-6)
+    errors = [abs(_static_contact_flexibility(beam, position, n, "spread") / exact - 1) for n in (6, 12, 24)]
+    assert errors[-1] < 1e-3
+    assert errors[2] < errors[0] / 8 or errors[0] < 1e-5  # second order (a point force above a sleeper)
 
 
 @pytest.mark.parametrize("kmh", [80, 140, 250])
@@ -92,8 +119,9 @@ def test_energy_balance_and_ends(nominal_140):
     # steady state: the window's pad + ballast dissipation per period equals the FD work per period
     fd = td.energy_balance(td.solve(TRACK, WHEEL, 140 / 3.6))
     assert s.window_ballast * TRACK.ballast_damping == pytest.approx(fd.ballast, rel=1e-3)
-    # the pad damper also takes the mesh's node-crossing noise: converging from above, slowly (book)
-    assert fd.pad < s.window_pad < 1.5 * fd.pad
+    # the pad dissipation too (against the frequency domain with its pad-converged truncations)
+    pad = td.pad_dissipation(td.solve(TRACK, WHEEL, 140 / 3.6, numerics=PAD_FD_NUMERICS))
+    assert s.window_pad == pytest.approx(pad, rel=0.04)
 
 
 def test_a_longer_track_changes_nothing(nominal_140):
@@ -108,7 +136,24 @@ def test_converges_in_element_size_and_time_step(nominal_140):
     s = solve_transient(TRACK, WHEEL, 140 / 3.6, numerics=fine)
     assert s.energy_per_unit_damping == pytest.approx(nominal_140.energy_per_unit_damping, rel=1e-3)
     assert s.contact_force[s.window].max() == pytest.approx(nominal_140.contact_force[nominal_140.window].max(),
-                                                            abs=300)
+                                                            abs=100)
+    assert s.window_pad == pytest.approx(nominal_140.window_pad, rel=0.03)
+
+
+def test_pad_dissipation_converges_with_the_spread_contact_not_with_the_point_force():
+    """The node-crossing pitfall: with a point force the Timoshenko pad dissipation rises as the time step
+    resolves the waves each node crossing sets off (tens of per cent above the frequency domain, book:
+    verification); with the spread contact it settles in the time step and approaches the frequency domain."""
+    pad = td.pad_dissipation(td.solve(TRACK, WHEEL, 140 / 3.6, numerics=PAD_FD_NUMERICS))
+
+    def rel(path, dt):
+        nm = dataclasses.replace(CI_TRANSIENT, contact_path=path, time_step=dt)
+        return solve_transient(TRACK, WHEEL, 140 / 3.6, numerics=nm).window_pad / pad - 1
+
+    spread = [rel("spread", dt) for dt in (8e-5, 2e-5)]
+    point = [rel("point", dt) for dt in (8e-5, 2e-5)]
+    assert abs(spread[1] - spread[0]) < 0.01 and max(map(abs, spread)) < 0.04
+    assert point[1] > point[0] + 0.05 and point[1] > 0.15
 
 
 def test_euler_limit_of_the_timoshenko_elements():
@@ -122,7 +167,7 @@ def test_euler_limit_of_the_timoshenko_elements():
 
 
 def test_slow_wheel_follows_the_static_influence_line():
-    nm = TransientNumerics(elements_per_bay=6, time_step=2e-3, run_in=0.0, min_run_in_bays=1, periods=1)
+    nm = TransientNumerics(elements_per_bay=24, time_step=2e-3, run_in=0.0, min_run_in_bays=1, periods=1)
     s = solve_transient(TRACK, WHEEL, 1 / 3.6, numerics=nm)
     i = slice(s.window.start, None, 20)
     static = [td.static_deflection(TRACK, WHEEL.wheel_load, x) for x in s.position[i]]

@@ -10,11 +10,14 @@ track it re-verifies the frequency-domain results independently.
 
 from .irregularity import HarmonicIrregularity, RandomIrregularity, fra_psd
 from .model import (
+    CONTACT_PATHS,
     BallastTransition,
     HangingSleeper,
     Mesh,
     build_mesh,
     clamped_flexibility,
+    clamped_load_deflection,
+    contact_kernel,
     element_matrices,
     shape_functions,
 )
@@ -29,6 +32,7 @@ from .solver import (
     solve_transient,
 )
 from .studies import (
+    PAD_FD_NUMERICS,
     RAILFE_CSV,
     compare_domains,
     contact_laws,
@@ -40,9 +44,10 @@ from .studies import (
     transition_profiles,
 )
 
-__all__ = ["HangingSleeper", "RAILFE_CSV", "compare_domains", "contact_laws", "convergence", "design_ranking",
+__all__ = ["HangingSleeper", "PAD_FD_NUMERICS", "RAILFE_CSV", "compare_domains", "contact_laws", "convergence",
+           "design_ranking",
            "irregularity_sweep", "railfe_figures", "railfe_limitations", "transition_profiles",
            "HarmonicIrregularity", "RandomIrregularity", "fra_psd", "BallastTransition", "Mesh",
-           "build_mesh", "clamped_flexibility", "element_matrices", "shape_functions", "CI_TRANSIENT",
-           "CONTACTS", "DEFAULT_TRANSIENT", "TransientNumerics", "TransientSolution", "check_transient",
-           "hertz_coefficient", "solve_transient"]
+           "build_mesh", "clamped_flexibility", "clamped_load_deflection", "contact_kernel", "CONTACT_PATHS",
+           "element_matrices", "shape_functions", "CI_TRANSIENT", "CONTACTS", "DEFAULT_TRANSIENT",
+           "TransientNumerics", "TransientSolution", "check_transient", "hertz_coefficient", "solve_transient"]

@@ -6,9 +6,11 @@ uses the interdependent interpolation (the static solution of the Timoshenko
 beam, Reddy 1997), whose shear strain is constant over the element and which
 is therefore free of shear locking; with phi = 12 EI / (kAG h^2) = 0 it is the
 Hermite cubic Euler-Bernoulli element. Mass matrices are consistent (the same
-shape functions, rho A for w and rho I for theta), and a point force at x is
-distributed by the same shape functions, so that a load crossing a node moves
-continuously (no node-crossing jump in the work done).
+shape functions, rho A for w and rho I for theta). The contact force enters
+through the same shape functions, spread along the rail by a kernel that
+moves it smoothly from node to node and shrinks to a point over each sleeper
+(:func:`contact_kernel`); the rail deflection under the wheel is read with
+the same weights, so the coupling is symmetric and the work done exact.
 
 Each sleeper sits under a rail node: railpad (k_p, c_p) between rail and rigid
 sleeper (M_s), ballast (k_b, c_b) from sleeper to ground, as in the frequency-
@@ -188,25 +190,134 @@ class Mesh:
     def rail_dofs_at_sleepers(self) -> np.ndarray:
         return 2 * self.sleeper_node
 
-    def load_vectors(self, x):
-        """Consistent load vectors of a unit force at positions ``x`` (m).
+    def load_vectors(self, x, contact_path: str = "spread"):
+        """Consistent load vectors of a unit contact force at positions ``x`` (m).
+
+        Parameters
+        ----------
+        x : array_like
+            Contact positions, m.
+        contact_path : {"spread", "point"}
+            How the force is spread along the rail around x (:func:`contact_kernel`);
+            the load vector is int p(s - x) N_w(s) ds.
 
         Returns
         -------
         first_dof : ndarray of int
-            First of the four DOFs (w1, theta1, w2, theta2) of the element holding each x.
-        values : ndarray, shape (n, 4)
-            N_w at x: the load vector, and the interpolation of the rail deflection there.
+            First of the DOFs the load vectors act on (4 for a point force, else 8).
+        values : ndarray, shape (n, 4) or (n, 8)
+            The load vector, and the interpolation of the rail deflection under the
+            contact (the same weights: the coupling is symmetric).
         local_flexibility : ndarray
-            Deflection under a unit force at x of the element clamped at its nodes,
-            m/N (:func:`clamped_flexibility`).
+            Deflection of the elements clamped at their nodes under a unit contact
+            force, weighted with the same p, m/N (:func:`clamped_flexibility`,
+            :func:`clamped_load_deflection`).
         """
-        h = self.element_length
+        h, ls = self.element_length, self.track.sleeper_spacing
         x = np.asarray(x, dtype=float)
-        e = np.clip(np.floor((x - self.node_x[0]) / h).astype(int), 0, self.node_x.size - 2)
-        xi = (x - self.node_x[e]) / h
-        nw = shape_functions(self.track, self.beam, h, xi)[0]
-        return 2 * e, nw, clamped_flexibility(self.track, self.beam, h, xi)
+        pieces = contact_kernel(contact_path, h, np.abs(x - ls * np.rint(x / ls)))
+        if not pieces:
+            e = np.clip(np.floor((x - self.node_x[0]) / h).astype(int), 0, self.node_x.size - 2)
+            xi = (x - self.node_x[e]) / h
+            nw = shape_functions(self.track, self.beam, h, xi)[0]
+            return 2 * e, nw, clamped_flexibility(self.track, self.beam, h, xi)
+        e0 = np.clip(np.floor((x - h - self.node_x[0]) / h).astype(int), 0, self.node_x.size - 4)
+        gx, gw = np.polynomial.legendre.leggauss(3)
+        gx, gw = (gx + 1) / 2, gw / 2
+        values = np.zeros((x.size, 8))
+        local = np.zeros(x.size)
+        for k in range(3):  # the (up to) three elements under [x - h, x + h]; clamped, they are independent
+            origin = self.node_x[e0 + k]
+            parts = [(a, np.clip(x + lo - origin, 0, h), np.clip(x + hi - origin, 0, h)) for a, lo, hi in pieces]
+            for a, c, d in parts:
+                nw = shape_functions(self.track, self.beam, h, (c[:, None] + (d - c)[:, None] * gx) / h)[0]
+                values[:, 2 * k:2 * k + 4] += (a * (d - c))[:, None] * np.einsum("q,nqi->ni", gw, nw)
+                for a2, c2, d2 in parts:
+                    local += a * a2 * clamped_load_deflection(self.track, self.beam, h, c, d, c2, d2)
+        return 2 * e0, values, local
+
+
+CONTACT_PATHS = ("spread", "point")
+"""How the moving contact force enters the rail (:func:`contact_kernel`)."""
+
+SPREAD_WEIGHT = (math.sqrt(41) - 5) / 2
+"""alpha of the spread contact, (1 + alpha) box(h) - alpha box(2h) (:func:`contact_kernel`)."""
+
+
+def contact_kernel(contact_path: str, length: float, sleeper_distance):
+    """Load density p(s) of a unit contact force at s = 0, as pieces (value 1/m, from m, to m).
+
+    Parameters
+    ----------
+    contact_path : {"spread", "point"}
+    length : float
+        Element length h, m.
+    sleeper_distance : ndarray
+        Distance of each contact point from the nearest sleeper, m.
+
+    Notes
+    -----
+    "point": no pieces, a point force (N_w at the contact point). Each node's
+    share of it kinks as the wheel crosses the node. On the Timoshenko rail,
+    whose deflection kinks under the load, every node crossing then sets waves
+    going at the node-crossing frequency v/h and its harmonics that only the
+    pads damp: the pad dissipation comes out tens of per cent high and does
+    not converge with the element size (book, verification chapter).
+
+    "spread": (1 + alpha) box(h) - alpha box(2h), box(b) uniform over a width
+    b centred on the contact. Boxes of width h and 2h have no Fourier
+    component at the node-crossing wavenumbers 2 pi m / h, so the mesh sees a
+    load moving smoothly. Spreading blunts the rail's shear kink under the
+    load, a first-order error in h of the contact flexibility, which is
+    proportional to int int p(s) p(s') abs(s - s') ds ds' (1/3, 2/3 and 13/24 of h
+    for box(h) with itself, box(2h) with itself and box(h) with box(2h));
+    alpha = (sqrt 41 - 5)/2 makes it vanish. Within h of a sleeper the kernel
+    shrinks in proportion to the distance (it never reaches over the
+    sleeper), so that the wheel passes each sleeper as a point force: the
+    pad and the sleeper see the velocity step of the shear kink unblunted.
+    """
+    c = str(contact_path).lower()
+    if c not in CONTACT_PATHS:
+        raise ValueError(f"contact_path = {contact_path!r} is not a contact path; valid: {list(CONTACT_PATHS)}")
+    if c == "point":
+        return []
+    h, a = length, SPREAD_WEIGHT
+    r = np.clip(np.asarray(sleeper_distance, dtype=float), 1e-3 * h, h)  # the kernel's reach
+    side, middle = -a / (2 * r), (1 + a) / r - a / (2 * r)
+    return [(side, -r, -r / 2), (middle, -r / 2, r / 2), (side, r / 2, r)]
+
+
+def clamped_load_deflection(track: Track, beam: str, length: float, start, stop, start2, stop2):
+    """int_[c2, d2] int_[c, d] G(x, y) dx dy of a beam element clamped at both ends, m^3/N.
+
+    G is the element's static Green's function (deflection at y under a unit
+    force at x, both ends clamped, 0 <= x, y <= h): the deflection integrated
+    over [c2, d2] under a unit load per unit length on [c, d]. Weighted by a
+    contact kernel it is the flexibility the contact has beyond the nodal
+    interpolation (the bending and the shear kink within the element); over
+    a vanishing interval it tends to :func:`clamped_flexibility`. Closed form
+    from S' = -q, M' = -S, EI theta' = M, w' = theta + S/(kAG) (no shear term
+    for the Euler beam), w = theta = 0 at both ends. Over the whole element:
+    h^5/(720 EI) + h^3/(12 kAG).
+    """
+    h, ei = length, track.bending_stiffness
+    c = np.clip(np.asarray(start, dtype=float), 0.0, h)
+    d = np.clip(np.asarray(stop, dtype=float), c, h)
+    e = np.clip(np.asarray(start2, dtype=float), 0.0, h)
+    f = np.clip(np.asarray(stop2, dtype=float), e, h)
+    shear = 1 / track.shear_stiffness if check_beam(beam) == "timoshenko" else 0.0
+
+    def load(k, t):  # k-fold integral from 0 of the unit load on [c, d], at t
+        return (np.maximum(t - c, 0.0) ** k - np.maximum(t - d, 0.0) ** k) / math.factorial(k)
+
+    # theta(h) = 0 and w(h) = 0 for the end moment m0 and end shear force s0
+    a11, a12, b1 = h / ei, -h**2 / (2 * ei), -load(3, h) / ei
+    a21, a22, b2 = h**2 / (2 * ei), -h**3 / (6 * ei) + h * shear, -load(4, h) / ei + load(2, h) * shear
+    det = a11 * a22 - a12 * a21
+    m0 = (b1 * a22 - a12 * b2) / det
+    s0 = (a11 * b2 - a21 * b1) / det
+    return ((m0 * (f**3 - e**3) / 6 - s0 * (f**4 - e**4) / 24 + load(5, f) - load(5, e)) / ei
+            + (s0 * (f**2 - e**2) / 2 - (load(3, f) - load(3, e))) * shear)
 
 
 def clamped_flexibility(track: Track, beam: str, length: float, xi):

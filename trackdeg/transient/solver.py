@@ -32,7 +32,7 @@ from ..moving import ConvergenceWarning, check_speed
 from ..parameters import NOMINAL_WHEEL, Track, Wheel
 from ..rail import check_beam
 from .contact import contact_force, hanging_step, hertz_coefficient
-from .model import HangingSleeper, Mesh, build_mesh
+from .model import HangingSleeper, Mesh, build_mesh, contact_kernel
 
 CONTACTS = ("linear", "hertz")
 _pbtrs = sla.get_lapack_funcs("pbtrs", dtype=float)
@@ -65,9 +65,20 @@ class TransientNumerics:
         A ConvergenceWarning is raised when the two halves of the window
         differ by more (the run-in is too short) or the end zones absorb more
         than this share of the dissipation (margin too short).
+    contact_path : {"spread", "point"}
+        How the contact force enters the rail
+        (:func:`trackdeg.transient.contact_kernel`). "point" kinks each node's
+        share of the force as the wheel crosses it, which on the Timoshenko
+        rail sets the mesh ringing at the node-crossing frequency and inflates
+        the pad dissipation by tens of per cent, not converging; "spread"
+        (default) moves the force smoothly between nodes and passes each
+        sleeper as a point force (book, verification chapter).
+    min_steps_per_element : int
+        The time step is also at most h / (v min_steps_per_element): the
+        spread contact crosses each node in several steps.
     """
 
-    elements_per_bay: int = 12
+    elements_per_bay: int = 48
     time_step: float = 2e-5
     run_in: float = 0.12
     min_run_in_bays: int = 6
@@ -76,9 +87,11 @@ class TransientNumerics:
     end_zone: int = 10
     absorber_damping: float = 500.0
     tolerance: float = 2e-3
+    contact_path: str = "spread"
+    min_steps_per_element: int = 4
 
     def __post_init__(self):
-        for name in ("elements_per_bay", "min_run_in_bays", "periods", "margin"):
+        for name in ("elements_per_bay", "min_run_in_bays", "periods", "margin", "min_steps_per_element"):
             v = getattr(self, name)
             if not isinstance(v, (int, np.integer)) or v < 1:
                 raise ValueError(f"{name} = {v!r} must be an integer >= 1")
@@ -88,6 +101,7 @@ class TransientNumerics:
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
                 raise ValueError(f"{name} = {v!r} {unit} is out of range: it must be > 0")
+        contact_kernel(self.contact_path, 1.0, 0.0)
         for name, unit in (("run_in", "s"), ("absorber_damping", "1/s")):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0):
@@ -96,7 +110,7 @@ class TransientNumerics:
 
 DEFAULT_TRANSIENT = TransientNumerics()
 """The reference discretisation (E_b/c_b within 0.5 % of the frequency domain)."""
-CI_TRANSIENT = TransientNumerics(elements_per_bay=6, time_step=8e-5, run_in=0.1, periods=2, margin=12)
+CI_TRANSIENT = TransientNumerics(elements_per_bay=24, time_step=8e-5, run_in=0.1, periods=2, margin=12)
 """A coarse discretisation for CI and the book, still agreeing with the frequency domain within 0.5 %
 (book, verification chapter; the stiff ballast near its resonance needs a longer ``run_in``)."""
 
@@ -230,7 +244,7 @@ def solve_transient(track: Track, wheel: Wheel = NOMINAL_WHEEL, speed: float = 3
     if v <= 0:
         raise ValueError(f"speed = {speed!r} m/s is out of range: the time-domain model needs speed > 0 m/s")
     ls, nm = track.sleeper_spacing, numerics
-    steps_per_bay = max(1, math.ceil(ls / v / nm.time_step))
+    steps_per_bay = max(math.ceil(ls / v / nm.time_step), nm.min_steps_per_element * nm.elements_per_bay)
     dt = ls / v / steps_per_bay
     run_in_bays = max(nm.min_run_in_bays, math.ceil(nm.run_in * v / ls))
     x0 = -run_in_bays * ls if start is None else float(start)
@@ -260,7 +274,7 @@ def solve_transient(track: Track, wheel: Wheel = NOMINAL_WHEEL, speed: float = 3
         if not np.all(np.isfinite(r)):
             raise ValueError("irregularity(x) must be finite (m) along the wheel's path")
     gaps = np.array([h.gap for h in hanging], dtype=float)
-    out = _integrate(mesh, wheel, contact, x, r, dt, window, steps_per_bay, idx, gaps)
+    out = _integrate(mesh, wheel, contact, x, r, dt, window, steps_per_bay, idx, gaps, nm.contact_path)
     sol = TransientSolution(track, wheel, v, beam, contact, nm, t, x, *out[:3], r, mesh.sleeper_x,
                             mesh.ballast_stiffness, *out[3:], cpu_time=_time.process_time() - cpu0)
     if warn:
@@ -294,7 +308,7 @@ def _back_substitute(factor, rhs):
 
 
 def _integrate(mesh: Mesh, wheel: Wheel, contact: str, x, r, dt, window, steps_per_bay,
-               hanging=None, gaps=None):
+               hanging=None, gaps=None, contact_path="spread"):
     if hanging is None:
         hanging = np.zeros(0, int)
     if gaps is None:
@@ -314,14 +328,15 @@ def _integrate(mesh: Mesh, wheel: Wheel, contact: str, x, r, dt, window, steps_p
     ndof = k.shape[0]
     s_dofs, r_dofs = pos[mesh.sleeper_dofs], pos[mesh.rail_dofs_at_sleepers]
     cb, cp = mesh.track.ballast_damping, mesh.track.pad_damping
-    first_dof, nvecs, local = mesh.load_vectors(x)
+    first_dof, nvecs, local = mesh.load_vectors(x, contact_path)
+    width = nvecs.shape[1]
     # K_eff^-1 columns of every rail DOF on the wheel's path, computed at once
-    path = np.arange(first_dof.min(), first_dof.max() + 4)
+    path = np.arange(first_dof.min(), first_dof.max() + width)
     unit = np.zeros((ndof, path.size), order="F")
     unit[pos[path], np.arange(path.size)] = 1.0
     columns = np.ascontiguousarray(_back_substitute(factor, unit).T)
-    cols = first_dof[:, None] - path[0] + np.arange(4)
-    dofs = pos[first_dof[:, None] + np.arange(4)]
+    cols = first_dof[:, None] - path[0] + np.arange(width)
+    dofs = pos[first_dof[:, None] + np.arange(width)]
     # hanging sleepers: their ballast force P (upward on the sleeper) is a second contact
     hd = s_dofs[hanging]
     kb_h = mesh.ballast_stiffness[hanging]

@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from ..energy import energy_balance, energy_per_unit_damping
-from ..moving import solve
+from ..energy import energy_per_unit_damping, pad_dissipation
+from ..moving import DEFAULT_NUMERICS, solve
 from ..parameters import Track, Wheel, with_parameters
 from .solver import CI_TRANSIENT, TransientNumerics, solve_transient
 
@@ -23,13 +23,20 @@ def _var(dims, values, units, long_name):
     return xr.Variable(dims, np.asarray(values, dtype=float), {"units": units, "long_name": long_name})
 
 
+PAD_FD_NUMERICS = dataclasses.replace(DEFAULT_NUMERICS, max_frequency=6000.0, max_harmonics=256)
+"""Frequency-domain truncations for the reference pad dissipation: the pad sees the rail's velocity step
+as the Timoshenko shear kink passes the sleeper, whose spectrum decays slowly; with the default 1500 Hz of
+contact-force harmonics the pad dissipation is up to 3 % high (80 km/h), with 6000 Hz within 0.1 %."""
+
+
 def _fd(track, wheel, speed, beam):
     t0 = time.process_time()
     sol = solve(track, wheel, speed, beam=beam)
     e = energy_per_unit_damping(sol)
-    pad = energy_balance(sol).pad
     f = sol.contact_force_history(np.linspace(0, sol.period, 512, endpoint=False))
-    return e, pad, f.min(), f.max(), time.process_time() - t0
+    cpu = time.process_time() - t0
+    pad = pad_dissipation(solve(track, wheel, speed, beam=beam, numerics=PAD_FD_NUMERICS))
+    return e, pad, f.min(), f.max(), cpu
 
 
 def compare_domains(track: Track, wheel: Wheel, speeds_kmh, *, beams=("timoshenko", "euler"),
@@ -81,29 +88,43 @@ def compare_domains(track: Track, wheel: Wheel, speeds_kmh, *, beams=("timoshenk
 
 
 def convergence(track: Track, wheel: Wheel, speed_kmh: float, *, elements_per_bay=(3, 6, 12, 24),
-                time_steps=(1.6e-4, 8e-5, 4e-5, 2e-5), numerics: TransientNumerics = CI_TRANSIENT,
-                beam: str = "timoshenko") -> xr.Dataset:
+                time_steps=(1.6e-4, 8e-5, 4e-5, 2e-5), contact_paths=("spread", "point"),
+                numerics: TransientNumerics = CI_TRANSIENT, beam: str = "timoshenko") -> xr.Dataset:
     """E_b/c_b, pad dissipation and contact-force extremes against element size and against time step.
 
-    The element study keeps ``numerics.time_step``; the time-step study keeps
-    ``numerics.elements_per_bay``.
+    For each contact path; the element study keeps ``numerics.time_step``, the
+    time-step study keeps ``numerics.elements_per_bay`` (the step used is at
+    most h / (v ``numerics.min_steps_per_element``)). The frequency-domain
+    references (pad dissipation with :data:`PAD_FD_NUMERICS`) are included.
     """
     def run(nm):
         s = solve_transient(track, wheel, speed_kmh / 3.6, beam=beam, numerics=nm)
         f = s.contact_force[s.window]
-        return s.energy_per_unit_damping, s.window_pad, f.min(), f.max(), s.cpu_time
+        return s.energy_per_unit_damping, s.window_pad, f.min(), f.max(), s.cpu_time, s.time[1]
 
-    by_h = np.array([run(dataclasses.replace(numerics, elements_per_bay=int(n))) for n in elements_per_bay])
-    by_dt = np.array([run(dataclasses.replace(numerics, time_step=float(d))) for d in time_steps])
+    by_h = np.array([[run(dataclasses.replace(numerics, elements_per_bay=int(n), contact_path=c))
+                      for n in elements_per_bay] for c in contact_paths])
+    by_dt = np.array([[run(dataclasses.replace(numerics, time_step=float(d), contact_path=c))
+                       for d in time_steps] for c in contact_paths])
     data = {}
     for tag, dim, arr in (("h", "elements_per_bay", by_h), ("dt", "time_step", by_dt)):
         for col, (name, units, long_name) in enumerate((
                 ("energy", "m2 s-1", "E_b/c_b per passage"), ("pad", "J", "railpad dissipation per passage"),
                 ("contact_force_min", "N", "minimum contact force"),
                 ("contact_force_max", "N", "maximum contact force"),
-                ("cpu", "s", "CPU time"))):
-            data[f"{name}_{tag}"] = _var((dim,), arr[:, col], units, f"{long_name} against {dim.replace('_', ' ')}")
+                ("cpu", "s", "CPU time"), ("step", "s", "time step used"))):
+            data[f"{name}_{tag}"] = _var(("contact_path", dim), arr[:, :, col], units,
+                                         f"{long_name} against {dim.replace('_', ' ')}")
+    fd = solve(track, wheel, speed_kmh / 3.6, beam=beam)
+    fine = solve(track, wheel, speed_kmh / 3.6, beam=beam, numerics=PAD_FD_NUMERICS)
+    f_fine = fine.contact_force_history(np.linspace(0, fd.period, 2048, endpoint=False))
+    data.update(
+        energy_fd=_var((), energy_per_unit_damping(fd), "m2 s-1", "E_b/c_b per passage, frequency domain"),
+        pad_fd=_var((), pad_dissipation(fine), "J", "railpad dissipation per passage, frequency domain"),
+        contact_force_min_fd=_var((), f_fine.min(), "N", "minimum contact force, frequency domain"),
+        contact_force_max_fd=_var((), f_fine.max(), "N", "maximum contact force, frequency domain"))
     return xr.Dataset(data, coords={
+        "contact_path": ("contact_path", list(contact_paths), {"units": "1", "long_name": "contact path"}),
         "elements_per_bay": ("elements_per_bay", list(elements_per_bay),
                              {"units": "1", "long_name": "rail elements per sleeper bay"}),
         "time_step": ("time_step", list(time_steps), {"units": "s", "long_name": "largest time step"})})
