@@ -38,14 +38,16 @@ from .studies import (
     contact_laws,
     convergence,
     design_ranking,
+    hanging_sleeper_profiles,
     irregularity_sweep,
     railfe_figures,
     railfe_limitations,
+    random_irregularity_runs,
     transition_profiles,
 )
 
 __all__ = ["HangingSleeper", "PAD_FD_NUMERICS", "RAILFE_CSV", "compare_domains", "contact_laws", "convergence",
-           "design_ranking",
+           "design_ranking", "hanging_sleeper_profiles", "random_irregularity_runs",
            "irregularity_sweep", "railfe_figures", "railfe_limitations", "transition_profiles",
            "HarmonicIrregularity", "RandomIrregularity", "fra_psd", "BallastTransition", "Mesh",
            "build_mesh", "clamped_flexibility", "clamped_load_deflection", "contact_kernel", "CONTACT_PATHS",

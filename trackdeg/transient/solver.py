@@ -79,7 +79,7 @@ class TransientNumerics:
     """
 
     elements_per_bay: int = 48
-    time_step: float = 2e-5
+    time_step: float = 4e-5
     run_in: float = 0.12
     min_run_in_bays: int = 6
     periods: int = 4
@@ -110,7 +110,7 @@ class TransientNumerics:
 
 DEFAULT_TRANSIENT = TransientNumerics()
 """The reference discretisation (E_b/c_b within 0.5 % of the frequency domain)."""
-CI_TRANSIENT = TransientNumerics(elements_per_bay=24, time_step=8e-5, run_in=0.1, periods=2, margin=12)
+CI_TRANSIENT = TransientNumerics(elements_per_bay=24, time_step=8e-5, run_in=0.1, periods=2, margin=6, end_zone=8)
 """A coarse discretisation for CI and the book, still agreeing with the frequency domain within 0.5 %
 (book, verification chapter; the stiff ballast near its resonance needs a longer ``run_in``)."""
 
@@ -323,6 +323,9 @@ def _integrate(mesh: Mesh, wheel: Wheel, contact: str, x, r, dt, window, steps_p
     k, m, c, absorber = (permuted(a) for a in (mesh.stiffness, mesh.mass, mesh.damping, mesh.absorber))
     factor = _cholesky_banded(k + (2 / dt) * c + (4 / dt**2) * m)
     history = sp.hstack([m, c]).tocsr()
+    zone = np.unique(absorber.nonzero()[0])  # the end zones' DOFs
+    absorber_zone = absorber[zone][:, zone].tocsr()
+    stack = np.empty(2 * k.shape[0])
     q, mw, kh = wheel.wheel_load, wheel.wheel_mass, wheel.contact_stiffness
     ch = hertz_coefficient(wheel)
     ndof = k.shape[0]
@@ -335,7 +338,7 @@ def _integrate(mesh: Mesh, wheel: Wheel, contact: str, x, r, dt, window, steps_p
     unit = np.zeros((ndof, path.size), order="F")
     unit[pos[path], np.arange(path.size)] = 1.0
     columns = np.ascontiguousarray(_back_substitute(factor, unit).T)
-    cols = first_dof[:, None] - path[0] + np.arange(width)
+    starts = first_dof - path[0]
     dofs = pos[first_dof[:, None] + np.arange(width)]
     # hanging sleepers: their ballast force P (upward on the sleeper) is a second contact
     hd = s_dofs[hanging]
@@ -375,8 +378,14 @@ def _integrate(mesh: Mesh, wheel: Wheel, contact: str, x, r, dt, window, steps_p
     hw = dt**2 / (4 * mw)
     for i in range(1, n):
         d1, nvec_new = dofs[i], nvecs[i]
-        u_r = _back_substitute(factor, history @ np.concatenate([c1 * u + c2 * vel + acc, c3 * u + vel]))
-        g = nvec_new @ columns[cols[i]]
+        nd = u.size
+        np.multiply(u, c1, out=stack[:nd])
+        stack[:nd] += c2 * vel
+        stack[:nd] += acc
+        np.multiply(u, c3, out=stack[nd:])
+        stack[nd:] += vel
+        u_r = _back_substitute(factor, history @ stack)
+        g = nvec_new @ columns[starts[i]:starts[i] + width]  # a view: consecutive path DOFs
         w_pred = ww + dt * vw + dt**2 / 4 * aw
         a_coef = w_pred + hw * q - nvec_new @ u_r[d1] - r[i]
         b_coef = hw + nvec_new @ g[d1] + local[i]
@@ -387,12 +396,13 @@ def _integrate(mesh: Mesh, wheel: Wheel, contact: str, x, r, dt, window, steps_p
         else:
             force_new = contact_force(contact, a_coef, b_coef, kh, ch)
             u_new = u_r + force_new * g
-        acc_new = c1 * (u_new - u) - c2 * vel - acc
-        vel_new = vel + dt / 2 * (acc + acc_new)
+        du = u_new - u
+        v_mid = du / dt  # (v_n + v_n+1) / 2 of the average-acceleration scheme
+        vel_new = 2 * v_mid - vel
+        acc_new = c3 * (vel_new - vel) - acc
         aw_new = (q - force_new) / mw
         ww, vw, aw = w_pred + dt**2 / 4 * aw_new, vw + dt / 2 * (aw + aw_new), aw_new
         # energies with midpoint velocities (exact discrete balance)
-        v_mid = 0.5 * (vel + vel_new)
         vs = v_mid[s_dofs]
         if hd.size:
             weight[hanging] = 0.5 * ((p_h > 0).astype(float) + (p_new > 0))
@@ -403,8 +413,8 @@ def _integrate(mesh: Mesh, wheel: Wheel, contact: str, x, r, dt, window, steps_p
         dp = (dt * cp) * (v_mid[r_dofs] - vs) ** 2
         e_pad += dp
         e_win_b[i], e_win_p[i] = db.sum(), dp.sum()
-        absorbed += dt * v_mid @ (absorber @ v_mid)
-        du = u_new - u
+        vz = v_mid[zone]
+        absorbed += dt * vz @ (absorber_zone @ vz)
         work += 0.5 * (force * (nvec @ du[d0]) + force_new * (nvec_new @ du[d1]))
         u, vel, acc, force, d0, nvec = u_new, vel_new, acc_new, force_new, d1, nvec_new
         hist[:, i] = force, nvec @ u[d1] + local[i] * force, ww

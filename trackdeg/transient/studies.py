@@ -119,10 +119,10 @@ def convergence(track: Track, wheel: Wheel, speed_kmh: float, *, elements_per_ba
     fine = solve(track, wheel, speed_kmh / 3.6, beam=beam, numerics=PAD_FD_NUMERICS)
     f_fine = fine.contact_force_history(np.linspace(0, fd.period, 2048, endpoint=False))
     data.update(
-        energy_fd=_var((), energy_per_unit_damping(fd), "m2 s-1", "E_b/c_b per passage, frequency domain"),
-        pad_fd=_var((), pad_dissipation(fine), "J", "railpad dissipation per passage, frequency domain"),
-        contact_force_min_fd=_var((), f_fine.min(), "N", "minimum contact force, frequency domain"),
-        contact_force_max_fd=_var((), f_fine.max(), "N", "maximum contact force, frequency domain"))
+        energy_ref=_var((), energy_per_unit_damping(fd), "m2 s-1", "E_b/c_b per passage, frequency domain"),
+        pad_ref=_var((), pad_dissipation(fine), "J", "railpad dissipation per passage, frequency domain"),
+        contact_force_min_ref=_var((), f_fine.min(), "N", "minimum contact force, frequency domain"),
+        contact_force_max_ref=_var((), f_fine.max(), "N", "maximum contact force, frequency domain"))
     return xr.Dataset(data, coords={
         "contact_path": ("contact_path", list(contact_paths), {"units": "1", "long_name": "contact path"}),
         "elements_per_bay": ("elements_per_bay", list(elements_per_bay),
@@ -271,3 +271,69 @@ def transition_profiles(track: Track, wheel: Wheel, speeds_kmh, before: float, a
                 "speed_kmh": ("speed_kmh", [float(v) for v in speeds_kmh],
                               {"units": "km h-1", "long_name": "train speed"}),
                 "x": ("x", x[keep], {"units": "m", "long_name": "sleeper position (transition at 0)"})})
+
+
+def hanging_sleeper_profiles(track: Track, wheel: Wheel, speed_kmh: float, gaps, *, position: float = 0.0,
+                             start: float = -6.0, stop: float = 6.0, numerics: TransientNumerics = CI_TRANSIENT,
+                             beam: str = "timoshenko") -> xr.Dataset:
+    """Energy dissipated per sleeper near one hanging sleeper, against its gap.
+
+    Dims: gap (m; the uniform track is solved as well, as ``energy_uniform``),
+    sleeper position x (m); the sleepers the wheel passed fully only.
+    """
+    from .model import HangingSleeper
+
+    def run(hanging):
+        return solve_transient(track, wheel, speed_kmh / 3.6, beam=beam, numerics=numerics, start=start,
+                               stop=stop, hanging_sleepers=hanging)
+
+    uniform = run(())
+    runs = [run((HangingSleeper(position, float(g)),)) for g in gaps]
+    x = uniform.sleeper_x
+    keep = (x >= uniform.position[uniform.window.start]) & (x <= stop - 3 * track.sleeper_spacing)
+    energy = np.array([s.sleeper_energy_per_unit_damping[keep] for s in runs])
+    fmax = [s.contact_force[s.window].max() for s in runs]
+    residual = [s.energy_residual for s in runs]
+    return xr.Dataset(
+        {"energy": _var(("gap", "x"), energy, "m2 s-1", "E_b/c_b of each sleeper per passage"),
+         "energy_uniform": _var(("x",), uniform.sleeper_energy_per_unit_damping[keep], "m2 s-1",
+                                "E_b/c_b of each sleeper per passage, no hanging sleeper"),
+         "contact_force_max": _var(("gap",), fmax, "N", "maximum contact force"),
+         "energy_residual": _var(("gap",), residual, "1", "energy-balance residual over the work done")},
+        coords={"gap": ("gap", [float(g) for g in gaps], {"units": "m", "long_name": "gap under the sleeper"}),
+                "x": ("x", x[keep], {"units": "m", "long_name": "sleeper position (hanging sleeper at "
+                                                           f"{position:g} m)"})},
+        attrs={"speed_kmh": float(speed_kmh), "hanging_sleeper_position": float(position)})
+
+
+def random_irregularity_runs(track: Track, wheel: Wheel, speed_kmh: float, seeds, *, contact: str = "hertz",
+                             profile=None, numerics: TransientNumerics = CI_TRANSIENT,
+                             beam: str = "timoshenko") -> xr.Dataset:
+    """E_b/c_b over the measured window for random profiles of one PSD, one run per seed.
+
+    ``profile``: a :class:`RandomIrregularity` whose seed is replaced (default:
+    the FRA class 6 PSD over 0.1-3 m). The smooth rail is solved as well
+    (``energy_smooth``). Dims: seed.
+    """
+    from .irregularity import RandomIrregularity
+
+    base = RandomIrregularity() if profile is None else profile
+    smooth = solve_transient(track, wheel, speed_kmh / 3.6, beam=beam, contact=contact, numerics=numerics,
+                             warn=False)
+    arr = np.empty((5, len(seeds)))
+    for i, seed in enumerate(seeds):
+        r = dataclasses.replace(base, seed=int(seed))
+        s = solve_transient(track, wheel, speed_kmh / 3.6, beam=beam, contact=contact, irregularity=r,
+                            numerics=numerics, warn=False)
+        f = s.contact_force[s.window]
+        arr[:, i] = s.energy_per_unit_damping, f.min(), f.max(), s.loss_of_contact, r.rms
+    return xr.Dataset(
+        {"energy": _var(("seed",), arr[0], "m2 s-1", "E_b/c_b per passage (window mean)"),
+         "contact_force_min": _var(("seed",), arr[1], "N", "minimum contact force"),
+         "contact_force_max": _var(("seed",), arr[2], "N", "maximum contact force"),
+         "loss_of_contact": _var(("seed",), arr[3], "1", "fraction of time without contact"),
+         "profile_rms": _var(("seed",), arr[4], "m", "root-mean-square of the irregularity"),
+         "energy_smooth": _var((), smooth.energy_per_unit_damping, "m2 s-1", "E_b/c_b per passage, smooth rail")},
+        coords={"seed": ("seed", [int(s) for s in seeds], {"units": "1", "long_name": "seed of the phases"})},
+        attrs={"speed_kmh": float(speed_kmh), "contact": contact, "min_wavelength": base.min_wavelength,
+               "max_wavelength": base.max_wavelength, "components": base.components})
