@@ -243,3 +243,13 @@ def test_short_run_in_warns():
     stiff, wheel = td.with_parameters(TRACK, WHEEL, ballast_stiffness=200e6)
     with pytest.warns(td.ConvergenceWarning, match="run_in"):
         solve_transient(stiff, wheel, 160 / 3.6, numerics=nm)
+
+
+def test_random_irregularity_runs_differ_by_seed_and_carry_the_profile_rms():
+    from trackdeg.transient import random_irregularity_runs
+
+    ds = random_irregularity_runs(TRACK, WHEEL, 140.0, [0, 1], numerics=CI_TRANSIENT)
+    assert float(ds.profile_rms[0]) == pytest.approx(RandomIrregularity(seed=0).rms)
+    change = ds.energy / ds.energy_smooth - 1
+    assert np.all(np.isfinite(change)) and float(abs(change[0] - change[1])) > 1e-3  # the profiles differ
+    assert np.all(ds.contact_force_min < WHEEL.wheel_load) and np.all(ds.contact_force_max > WHEEL.wheel_load)

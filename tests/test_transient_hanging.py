@@ -53,3 +53,18 @@ def test_bad_hanging_input():
     with pytest.raises(ValueError, match="hanging"):
         solve_transient(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, SPEED, start=-6.0, stop=6.0, numerics=NUMERICS,
                         hanging_sleepers=[HangingSleeper(500.0, 1e-3)])
+
+
+def test_hanging_sleeper_profile_study_sheds_load_to_the_neighbours():
+    """The study behind the book's section: a sleeper hanging higher than it ever deflects dissipates
+    nothing, its two neighbours take more than on the uniform track, sleepers far away are unchanged."""
+    from trackdeg.transient import hanging_sleeper_profiles
+
+    ds = hanging_sleeper_profiles(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, 100.0, [1.0], numerics=NUMERICS)
+    ratio = (ds.energy / ds.energy_uniform).sel(gap=1.0)
+    assert float(ratio.sel(x=0.0)) < 1e-6
+    assert float(ratio.sel(x=-0.6)) > 1.2 and float(ratio.sel(x=0.6)) > 1.2
+    np.testing.assert_allclose(ratio.where(np.abs(ratio.x) > 2.5, drop=True), 1.0, atol=0.05)
+    assert abs(float(ds.energy_residual.max())) < 1e-3
+    for name in list(ds.data_vars) + list(ds.coords):
+        assert {"units", "long_name"} <= set(ds[name].attrs)
