@@ -97,10 +97,14 @@ def convergence(track: Track, wheel: Wheel, speed_kmh: float, *, elements_per_ba
     most h / (v ``numerics.min_steps_per_element``)). The frequency-domain
     references (pad dissipation with :data:`PAD_FD_NUMERICS`) are included.
     """
-    def run(nm):
-        s = solve_transient(track, wheel, speed_kmh / 3.6, beam=beam, numerics=nm)
-        f = s.contact_force[s.window]
-        return s.energy_per_unit_damping, s.window_pad, f.min(), f.max(), s.cpu_time, s.time[1]
+    done = {}
+
+    def run(nm):  # the two studies share their (elements_per_bay, time_step) case
+        if nm not in done:
+            s = solve_transient(track, wheel, speed_kmh / 3.6, beam=beam, numerics=nm)
+            f = s.contact_force[s.window]
+            done[nm] = s.energy_per_unit_damping, s.window_pad, f.min(), f.max(), s.cpu_time, s.time[1]
+        return done[nm]
 
     by_h = np.array([[run(dataclasses.replace(numerics, elements_per_bay=int(n), contact_path=c))
                       for n in elements_per_bay] for c in contact_paths])
