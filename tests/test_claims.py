@@ -285,3 +285,52 @@ def test_peak_speed_is_the_largest_value_refined_or_the_end():
     peaked = np.array([0, 1, 5, 9, 5, 1, 0, 0, 0, 0, 0.0])   # symmetric peak at x = 3
     da = xr.DataArray(np.array([rising, peaked]), dims=("case", "speed"), coords={"speed": x})
     np.testing.assert_allclose(measures.peak_speed(da).values, [10.0, 3.0])
+
+
+def test_at_a_glance_keeps_whole_quotes_and_says_what_each_number_measures():
+    values = {"fifteen_terms": 5e-5, "pinned_pinned": 880.0}
+    frame = claims.at_a_glance(claims.table(values, claims=[claims.BY_KEY["fifteen_terms"],
+                                                            claims.BY_KEY["pinned_pinned"]]))
+    assert list(frame["claim"]) == [claims.BY_KEY["fifteen_terms"].quote, claims.BY_KEY["pinned_pinned"].quote]
+    assert list(frame["what ours measures"]) == [claims.BY_KEY["fifteen_terms"].how, claims.BY_KEY["pinned_pinned"].how]
+    assert list(frame["verdict"]) == ["agrees", "agrees"]
+    assert claims.at_a_glance(claims.table(values), width=10)["claim"].str.len().max() <= 12
+
+
+def test_fifteen_terms_is_judged_by_the_solvers_tolerance():
+    import trackdeg as td
+
+    tol = td.DEFAULT_NUMERICS.tolerance
+    assert claims.assess(claims.BY_KEY["fifteen_terms"], 1.2 * tol) == "differs"
+    assert claims.assess(claims.BY_KEY["fifteen_terms"], 0.8 * tol) == "agrees"
+
+
+@pytest.mark.parametrize("x,digits,text", [
+    (3.335618e-08, 2, "3.3 × 10⁻⁸"), (-0.01936628, 2, "-0.019"), (76.798011, 3, "76.8"), (1372.103, 2, "1372"),
+    (0.0, 2, "0"), (9.99e-5, 2, "1.0 × 10⁻⁴"), (12345.6, 3, "1.23 × 10⁴"), (float("nan"), 2, "–")])
+def test_number_prints_for_a_reader_without_e_notation(x, digits, text):
+    assert tables.number(x, digits) == text
+
+
+def test_formatted_writes_every_numeric_cell_as_text_in_its_format():
+    import pandas as pd
+
+    frame = pd.DataFrame({"a": [1.23456, 2e-7], "b": ["x", "y"], "c": [3, 4]}, index=[10.0, 20.0])
+    out = tables.formatted(frame, {"c": "{:d} kg"}, index_formats="{:g}")
+    assert out.to_dict("list") == {"a": ["1.2", "2.0 × 10⁻⁷"], "b": ["x", "y"], "c": ["3 kg", "4 kg"]}
+    assert list(out.index) == ["10", "20"]
+    assert not any("e-" in cell or "e+" in cell for cell in out.to_numpy().ravel())
+
+
+def test_table1_has_no_blank_cells_and_every_level_of_the_study():
+    import trackdeg as td
+
+    t = tables.table1()
+    assert not (t == "").any().any()
+    assert t.loc["$k_p$", "lower"] == "30, 200" and t.loc["$k_p$", "upper"] == "1000"
+    assert t.loc["$EI$", "lower"] == "4.25" and t.loc["$EI$", "upper"] == "6.11"
+    assert t.loc["$c_b$", "lower"] == tables.NOT_VARIED
+    for name, (lo, _, hi) in td.TABLE1.items():
+        row = t.loc[tables.SYMBOLS[name][0]]
+        assert f"{tables.display(name, hi):.4g}" == row["upper"]
+        assert f"{tables.display(name, lo):.4g}" in row["lower"]

@@ -99,3 +99,15 @@ def test_variant_resonances_nominal_matches_first_resonance():
     # a stiffer ballast raises the first wheel/track resonance
     assert float(res.sel(parameter="ballast_stiffness", level="upper")) > ref
     assert res.attrs["units"] == "Hz"
+
+
+def test_pinned_pinned_study_finds_the_mode_at_its_closed_form_and_the_wheel_at_a_node_leaves_it():
+    pp = studies.pinned_pinned_study(TRACK, WHEEL, np.array([50.0, 500.0]), sleepers=30)
+    closed = td.pinned_pinned_closed_form(TRACK, "timoshenko")
+    assert float(pp.pinned_pinned_closed_form_timoshenko) == pytest.approx(closed)
+    assert float(pp.pinned_pinned_frequency) == pytest.approx(closed, rel=0.01)  # nearly rigid supports
+    # the wheel above a sleeper stands at a node of the mode: the peak stays (Appendix A, literal eq A.6)
+    assert float(pp.pinned_pinned_wheel_at_sleeper) == pytest.approx(float(pp.pinned_pinned_frequency), rel=0.01)
+    assert float(pp.bracket_low) < closed < float(pp.bracket_high)
+    assert float(pp.height_ratio_doubled_sleepers) > 1.0  # undamped mode: height grows with the modelled length
+    assert pp.receptance_wheel_at_sleeper.shape == (2,) and pp.receptance_wheel_at_sleeper.attrs["units"] == "m N-1"

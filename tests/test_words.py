@@ -1,6 +1,7 @@
 """The words the chapters glue, decided from synthetic numbers."""
 
 import numpy as np
+import pytest
 import xarray as xr
 
 from trackdeg.paper import measures, words
@@ -27,3 +28,12 @@ def test_speeds_exceeding_compares_each_other_parameter():
     assert list(out) == ["y", "z"]
     np.testing.assert_allclose(out["y"], [30.0])
     np.testing.assert_allclose(out["z"], [10.0, 20.0, 30.0])
+
+
+def test_relation_names_the_side_of_the_limit():
+    assert words.relation(1.2e-4, 1e-4) == "above"
+    assert words.relation(0.9e-4, 1e-4) == "below"
+    assert words.relation(1e-4, 1e-4) == "equal to"
+    assert words.relation(2.0, 1.0, below="within", above="beyond") == "beyond"
+    with pytest.raises(ValueError):
+        words.relation(float("nan"), 1.0)

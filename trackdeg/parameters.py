@@ -214,10 +214,18 @@ class Track:
         Mass of the rigid sleeper per rail (half a sleeper) M_s [kg].
     sleeper_spacing : float
         Distance between sleepers l_s [m].
-    pad_stiffness, pad_damping : float
-        Railpad Kelvin-Voigt stiffness k_p [N m-1] and damping c_p [N s m-1].
-    ballast_stiffness, ballast_damping : float
-        Ballast/subgrade Kelvin-Voigt stiffness k_b [N m-1] and damping c_b [N s m-1].
+    pad_stiffness : float
+        Railpad stiffness k_p [N m-1], the spring of the pad's Kelvin-Voigt
+        element between rail and sleeper (eq 5).
+    pad_damping : float
+        Railpad damping c_p [N s m-1], the dashpot of the same element (eq 5).
+    ballast_stiffness : float
+        Ballast/subgrade stiffness k_b [N m-1] per sleeper and rail, the spring
+        under the sleeper (eq 6).
+    ballast_damping : float
+        Ballast/subgrade damping c_b [N s m-1] per sleeper and rail, the dashpot
+        under the sleeper (eq 6); the dissipation indicator of eq (43) is per
+        unit c_b.
     name : str
         A label; not used in computations.
 

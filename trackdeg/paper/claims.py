@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..moving import DEFAULT_NUMERICS
 from . import measures as ms
 from .words import (  # noqa: F401
     AGREES,
@@ -181,8 +182,8 @@ CLAIMS = (
           "higher speeds", "growing", "holds",
           how="trend of E_Timoshenko − E_Euler over 80, 140, 250, 300 km/h"),
     Claim("fifteen_terms", "Sec 3 (Fig 2)", "15 terms [2 N_t + 1] are sufficient for convergence", "15 terms",
-          "below", 1e-3, how="|E(N_t = 7) / E(largest N_t) − 1| at the model chapter's speed, against the "
-          "solver's tolerance"),
+          "below", DEFAULT_NUMERICS.tolerance, how="|E(N_t = 7) / E(largest N_t) − 1| at the model chapter's "
+          "speed, against the solver's tolerance (Numerics.tolerance)"),
     Claim("pinned_pinned", "Sec 3.1 (Fig 4)", "the pinned-pinned resonance at about 900 Hz", "≈ 900 Hz",
           "within", 900.0, how="lowest peak of the free track's midspan receptance near the closed form"),
     Claim("wheel_lowers_first", "Sec 3.1 (Fig 4)", "the wheel mass shifts the first resonance peak to a "
@@ -341,8 +342,8 @@ def table(values: dict, rel_tol: float = 0.1, claims=CLAIMS):
     return pd.DataFrame(rows).set_index("key")
 
 
-def at_a_glance(table, chapter: str = "parametric.html#the-claims-one-by-one", width: int = 90):
-    """The claims table reduced for the first page: claim, where, paper, ours, verdict, link.
+def at_a_glance(table, chapter: str = "parametric.html#the-claims-one-by-one", width: int | None = None):
+    """The claims table reduced for the first page: claim, where, paper, ours and what it measures, verdict, link.
 
     Parameters
     ----------
@@ -350,20 +351,23 @@ def at_a_glance(table, chapter: str = "parametric.html#the-claims-one-by-one", w
         Output of :func:`table`.
     chapter : str
         Link target of every row (relative to the first page).
-    width : int
-        Longest quote shown, characters.
+    width : int, optional
+        Longest quote shown, characters (None: the whole quote).
 
     Returns
     -------
     pandas.DataFrame
+        "ours" is the recomputed value, "what ours measures" how it is
+        recomputed (the claim's ``how``), so that a bare number says what it is.
     """
     import pandas as pd
 
     def short(text):
-        return text if len(text) <= width else text[:width].rsplit(" ", 1)[0] + " …"
+        return text if width is None or len(text) <= width else text[:width].rsplit(" ", 1)[0] + " …"
 
     return pd.DataFrame({"claim": [short(q) for q in table["paper's words"]], "where": table["where"],
-                         "paper": table["paper"], "ours": table["ours"], "verdict": table["verdict"],
+                         "paper": table["paper"], "ours": table["ours"],
+                         "what ours measures": table["how it is recomputed"], "verdict": table["verdict"],
                          "chapter": f'<a href="{chapter}">parametric study</a>'}).reset_index(drop=True)
 
 

@@ -56,18 +56,80 @@ def plot_levels(ax, ds, parameter, variable="energy_per_unit_damping", scale=1e4
     for value, level, curve, style in sorted(curves, key=lambda c: c[0]):
         ax.plot(curve.speed_kmh, curve * scale, label=f"{display(key, value):.4g} {unit} ({level})", **style)
     ax.set_xlabel(SPEED_LABEL)
-    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), title=SYMBOLS[key][0])
+    plot_legend(ax, SYMBOLS[key][0])
     return ax
 
 
 def levels_figure(ds, parameter, title, variable="energy_per_unit_damping", scale=1e4, ylabel=ENERGY_LABEL,
-                  extra=None, marks_kmh=()):
-    """One figure of ``variable`` against speed at the Table 1 levels of ``parameter`` (Figs 5, 7-14)."""
-    fig, ax = plt.subplots(figsize=(COLUMN_WIDTH, 3.4))
-    plot_levels(ax, ds, parameter, variable, scale, extra)
-    for kmh in marks_kmh:
-        ax.axvline(kmh, color="0.4", ls="--", lw=1)
-    ax.set(title=title, ylabel=ylabel, xlim=(0, 300), ylim=(0, None))
+                  extra=None, marks_kmh=(), marks_label="", dominant=4.0):
+    """One figure of ``variable`` against speed at the Table 1 levels of ``parameter`` (Figs 5, 7-14).
+
+    ``marks_kmh`` draws dashed vertical lines, named ``marks_label`` in the legend
+    (e.g. the operational window of conventional lines). When the largest curve
+    peaks more than ``dominant`` times higher than every other, the figure gets a
+    second panel: the upper panel is scaled to the other curves (the dominant one
+    runs off its top), the lower one shows the dominant curve in full.
+    """
+    sub = ds[variable].sel(parameter=parameter)
+    peaks = sorted(float(sub.sel(level=lvl).max()) for lvl in sub.level.values)
+    split = len(peaks) > 1 and peaks[-2] > 0 and peaks[-1] > dominant * peaks[-2]
+    height = 6.6 if split else (4.4 if marks_label else 3.4)
+    fig, axs = plt.subplots(2 if split else 1, 1, figsize=(COLUMN_WIDTH, height), sharex=True, squeeze=False,
+                            height_ratios=(1.4, 1) if split else None)
+    plot_levels(axs[0, 0], ds, parameter, variable, scale, extra)
+    axs[0, 0].set(title=title, ylabel=ylabel, xlim=(0, 300), ylim=(0, None))
+    if split:
+        top = str(sub.level.values[int(np.argmax([float(sub.sel(level=lv).max()) for lv in sub.level.values]))])
+        curve = sub.sel(level=top)
+        axs[0, 0].set_ylim(0, 1.25 * peaks[-2] * scale)
+        axs[0, 0].set_xlabel("")
+        axs[1, 0].plot(curve.speed_kmh, curve * scale, **LEVEL_STYLE[top])
+        axs[1, 0].set(xlabel=SPEED_LABEL, ylabel=ylabel, ylim=(0, None),
+                      title=f"{top} level in full (runs off the upper panel)")
+    for ax in axs[:, 0]:
+        for i, kmh in enumerate(marks_kmh):
+            ax.axvline(kmh, color="0.4", ls="--", lw=1, label=marks_label if i == 0 and ax is axs[0, 0] else None)
+    if split or marks_label:  # the legend under the figure, so that the panels keep the column's width
+        legend = axs[0, 0].get_legend()
+        handles, labels = axs[0, 0].get_legend_handles_labels()
+        title = legend.get_title().get_text()
+        legend.remove()
+        fig.legend(handles, labels, loc="outside lower center", ncols=2, title=title)
+    return fig
+
+
+def plot_legend(ax, title=None):
+    """The legend of ``ax`` outside the axes on the right, off the data."""
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), title=title)
+
+
+def history_figure(hist, sleeper_spacing, wheel_load, title):
+    """Time histories of one solution (a :func:`trackdeg.paper.studies.history_dataset`).
+
+    Upper row over one sleeper period: contact force against the static load;
+    rail deflection under the wheel and wheel displacement. Lower row: the
+    displacement and velocity of sleeper 0 as the wheel passes it. Displacements
+    in mm (down positive), forces in kN.
+    """
+    fig, axs = plt.subplots(2, 2, figsize=(COLUMN_WIDTH, 7.0))
+    xs = hist.position / sleeper_spacing
+    x0 = hist.sleeper_time * hist.attrs["speed"] / sleeper_spacing
+    axs[0, 0].plot(xs, hist.contact_force / 1e3, "k", label="contact force $F_c$")
+    axs[0, 0].axhline(wheel_load / 1e3, color="0.5", ls=":", label="static load $Q$")
+    axs[0, 0].set_ylabel("force (kN)")
+    axs[0, 1].plot(xs, 1e3 * hist.rail_deflection, "k", label="rail under the wheel")
+    axs[0, 1].plot(xs, 1e3 * hist.wheel_displacement, "C3--", label="wheel")
+    axs[0, 1].set_ylabel("displacement, down (mm)")
+    axs[1, 0].plot(x0, 1e3 * hist.sleeper_displacement, "k")
+    axs[1, 0].set_ylabel("sleeper 0 displ. (mm)")
+    axs[1, 1].plot(x0, 1e3 * hist.sleeper_velocity, "k")
+    axs[1, 1].set_ylabel("sleeper 0 velocity (mm/s)")
+    for ax in axs[0]:
+        ax.set_xlabel("wheel at $vt/l_s$")
+        legend_below(ax, ncols=1)
+    for ax in axs[1]:
+        ax.set_xlabel("wheel at $vt/l_s$ from sleeper 0")
+    fig.suptitle(title)
     return fig
 
 

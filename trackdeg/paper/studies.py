@@ -21,12 +21,18 @@ from ..energy import energy_per_unit_damping
 from ..moving import DEFAULT_NUMERICS, Numerics, Solution, solve
 from ..parameters import Track, Wheel
 from ..rail import check_beam
-from ..receptance import DEFAULT_SLEEPERS, first_resonance, receptance
+from ..receptance import (
+    DEFAULT_SLEEPERS,
+    first_resonance,
+    pinned_pinned_closed_form,
+    pinned_pinned_frequency,
+    receptance,
+)
 from ..stiffness import dynamic_stiffness
 from ..sweeps import design_variants
 
 __all__ = ["harmonics_convergence", "doubling_check", "history_dataset", "receptance_dataset",
-           "peak_frequency", "beam_on_elastic_foundation_stiffness",
+           "peak_frequency", "pinned_pinned_study", "beam_on_elastic_foundation_stiffness",
            "level_effects", "variant_resonances", "dynamic_stiffness_dataset"]
 
 
@@ -250,6 +256,81 @@ def peak_frequency(response, bracket, step: float = 1.0) -> float:
     res = minimize_scalar(lambda x: -abs(np.asarray(response(np.array([x])))[0]),
                           bounds=(grid[i - 1], grid[i + 1]), method="bounded", options={"xatol": 1e-3})
     return float(res.x)
+
+
+def pinned_pinned_study(track: Track, wheel: Wheel, frequency, *, beam: str = "timoshenko",
+                        sleepers: int = DEFAULT_SLEEPERS, width: float = 0.25) -> xr.Dataset:
+    """The pinned-pinned peak of the midspan receptance, without and with the wheel (Appendix A, Fig 4).
+
+    Searches ``(1 -/+ width)`` times the closed form of ``beam``: the free
+    track's peak (:func:`trackdeg.pinned_pinned_frequency`), its height with
+    ``sleepers`` and twice as many (the undamped mode's height grows with the
+    modelled length), the peak with the wheel at the excitation point (NaN when
+    the wheel suppresses it), the highest peak above the bracket's lower end
+    with the wheel there, and, for the literal reading of eq (A.6), the peak
+    and the first peak with the wheel above the neighbouring sleeper
+    (``wheel_position = -l_s / 2``).
+
+    Parameters
+    ----------
+    frequency : array_like
+        Frequencies of the receptance with the wheel above the neighbouring sleeper, Hz.
+    sleepers : int
+        Sleepers kept on each side in eq (A.6).
+    width : float
+        Half-width of the search bracket relative to the closed form.
+
+    Returns
+    -------
+    xarray.Dataset
+        Scalars (Hz unless said): ``pinned_pinned_frequency``, the closed forms
+        ``pinned_pinned_closed_form_timoshenko``/``_euler``, ``bracket_low``/``_high``,
+        ``height_ratio_doubled_sleepers`` (1), ``pinned_pinned_wheel_at_point``,
+        ``highest_peak_wheel_at_point`` (from the bracket up to the largest frequency),
+        ``pinned_pinned_wheel_at_sleeper``,
+        ``first_resonance_wheel_at_sleeper``; along ``frequency`` the complex
+        ``receptance_wheel_at_sleeper`` (m/N).
+    """
+    f = np.asarray(frequency, dtype=float)
+    closed = {b: pinned_pinned_closed_form(track, b) for b in ("timoshenko", "euler")}
+    f_cf = closed[check_beam(beam)]
+    bracket = ((1 - width) * f_cf, (1 + width) * f_cf)
+    heights = []
+    for n in (sleepers, 2 * sleepers):
+        def midspan(x, n=n):
+            return receptance(track, x, "midspan", beam=beam, sleepers=n)
+        heights.append(abs(midspan(peak_frequency(midspan, (f_cf - 3.0, f_cf + 3.0), step=0.05))))
+    nominal = Wheel(wheel.wheel_mass, wheel.wheel_load, wheel.contact_stiffness)
+
+    def at_point(x):
+        return receptance(track, x, "midspan", wheel=nominal, beam=beam, sleepers=sleepers)
+
+    def apart(x):
+        return receptance(track, x, "midspan", wheel=nominal, wheel_position=-track.sleeper_spacing / 2,
+                          beam=beam, sleepers=sleepers)
+
+    top = max(float(f.max()), bracket[1])
+    hz = {"pinned_pinned_frequency": (pinned_pinned_frequency(track, beam=beam, bracket=bracket, sleepers=sleepers),
+                                      "pinned-pinned peak of the midspan receptance, track only"),
+          **{f"pinned_pinned_closed_form_{b}": (v, f"pinned-pinned frequency, {b} rail on rigid supports")
+             for b, v in closed.items()},
+          "bracket_low": (bracket[0], "lower end of the pinned-pinned search bracket"),
+          "bracket_high": (bracket[1], "upper end of the pinned-pinned search bracket"),
+          "pinned_pinned_wheel_at_point": (peak_frequency(at_point, bracket, step=2.0),
+                                           "pinned-pinned peak at midspan, wheel at the excitation point (NaN: none)"),
+          "highest_peak_wheel_at_point": (peak_frequency(at_point, (bracket[0], top), step=2.0),
+                                          "largest high-frequency peak at midspan, wheel at the excitation point"),
+          "pinned_pinned_wheel_at_sleeper": (peak_frequency(apart, bracket, step=2.0),
+                                             "pinned-pinned peak at midspan, wheel above the next sleeper"),
+          "first_resonance_wheel_at_sleeper": (peak_frequency(apart, (10.0, 200.0), step=1.0),
+                                               "first peak at midspan, wheel above the next sleeper")}
+    data = {k: ((), float(v), _attrs("Hz", text)) for k, (v, text) in hz.items()}
+    data["height_ratio_doubled_sleepers"] = ((), float(heights[1] / heights[0]), _attrs(
+        "1", f"pinned-pinned peak height with {2 * sleepers} sleepers / with {sleepers}"))
+    data["receptance_wheel_at_sleeper"] = ("frequency", apart(f), _attrs(
+        "m N-1", "receptance at midspan, wheel (nominal mass) above the neighbouring sleeper"))
+    return xr.Dataset(data, coords={"frequency": ("frequency", f, _attrs("Hz", "frequency"))},
+                      attrs={"beam": beam, "sleepers": int(sleepers)})
 
 
 def beam_on_elastic_foundation_stiffness(track: Track) -> float:

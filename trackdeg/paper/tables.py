@@ -27,6 +27,9 @@ TABLE2_PARAMETERS = ("ballast_stiffness", "pad_stiffness", "sleeper_spacing", "w
 """Parameters in the column order of the paper's Table 2."""
 
 
+NOT_VARIED = "–"
+"""Table 1's lower and upper cells of a parameter the study does not vary."""
+
 TABLE1_ALSO = {"pad_stiffness": (200e6,)}
 """Values that Table 1 lists besides its lower, nominal and upper levels, SI (the pad row reads "30, 200")."""
 
@@ -58,8 +61,11 @@ SYMBOLS = {
 
 QUANTITIES = (
     # symbol, meaning, unit, where defined
-    (r"$w(x, t)$", "rail deflection", "m", "eqs (2)–(3)"),
-    (r"$w_b(x, t)$", "rail deflection under the wheel, $w(vt, t)$", "m", "eq (1)"),
+    (r"$w_b(x, t)$", "rail deflection at $x$ and time $t$, downward positive", "m", "eqs (2)–(3)"),
+    (r"$w_b(vt, t)$", "rail deflection under the moving wheel (the contact point)", "m", "eqs (4), (33)"),
+    (r"$\psi_b(x, t)$", "rotation of the rail cross-section (Timoshenko)", "rad", "eqs (2)–(3)"),
+    (r"$w_w(t)$", "wheel displacement, downward positive", "m", "eqs (1), (35)"),
+    (r"$w_{s,0}(t)$", "displacement of sleeper 0", "m", "eqs (5)–(6)"),
     (r"$F_c(t)$", "wheel–rail contact force", "N", "eq (4)"),
     (r"$\omega$, $f$", "angular frequency, frequency", "rad/s, Hz", "Sec 2.1"),
     (r"$N_t$", "contact-force harmonics kept on each side (2 N_t + 1 Fourier terms)", "–", "eq (9)"),
@@ -67,9 +73,12 @@ QUANTITIES = (
     (r"$E_{\mathrm{diss},0}/c_b$", "dissipation per unit ballast damping (the degradation indicator)",
      "m²/s", "eq (43)"),
     (r"$f_1$", "first wheel/track resonance frequency", "Hz", "App A"),
-    (r"$k_{\mathrm{stat}}$", "static track stiffness", "MN/m", "eq (49)"),
-    (r"$k_{\mathrm{dyn},1}$", "dynamic stiffness Q / w_b", "MN/m", "eq (54)"),
-    (r"$k_{\mathrm{dyn},2}$", "dynamic stiffness F_c / w_b", "MN/m", "eq (55)"),
+    (r"$k_{\mathrm{st}}$", r"static track stiffness $F_0/w_b(x_F)$ ($k_{\mathrm{st,min}}$: at midspan)", "MN/m",
+     "eqs (49)–(52)"),
+    (r"$k_{\mathrm{dyn},1}$", "dynamic stiffness $Q/w_b(vt, t)$", "MN/m", "eq (54)"),
+    (r"$k_{\mathrm{dyn},2}$", "dynamic stiffness $F_c(t)/w_b(vt, t)$", "MN/m", "eq (55)"),
+    (r"$\Delta k_{\mathrm{dyn},i}/k_{\mathrm{st,min}}$", r"variation of $k_{\mathrm{dyn},i}$ over a sleeper bay, "
+     "per static stiffness at midspan", "%", "eq (56)"),
     (r"$\Delta_p$", "spread of E/c_b over the Table 1 levels of parameter p", "m²/s", "Table 2"),
     (r"$S_i$, $S_{T,i}$", "first-order and total Sobol indices", "–", "sensitivity chapter"),
 )
@@ -89,7 +98,62 @@ def display(name: str, value: float) -> float:
 
 
 def _fmt(x: float) -> str:
-    return f"{x:.4g}"
+    return f"{x:.0f}" if abs(x) >= 1e4 else f"{x:.4g}"
+
+
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def number(x: float, digits: int = 2) -> str:
+    """``x`` for a reader: fixed point from 0.001 to 9999 ("0.012", "123"), else "1.2 × 10⁻⁵"; never e-notation.
+
+    Parameters
+    ----------
+    x : float
+    digits : int
+        Significant digits (>= 1). A non-finite value prints as "–".
+    """
+    x = float(x)
+    if not np.isfinite(x):
+        return "–"
+    if x == 0:
+        return "0"
+    exp = int(np.floor(np.log10(abs(x))))
+    if -3 <= exp < 4:
+        return f"{x:.{max(digits - 1 - exp, 0)}f}"
+    mantissa = x / 10.0 ** exp
+    if round(abs(mantissa), digits - 1) >= 10:
+        mantissa, exp = mantissa / 10, exp + 1
+    return f"{mantissa:.{digits - 1}f} × 10{str(exp).translate(_SUPERSCRIPT)}"
+
+
+def formatted(frame, formats: dict | None = None, default=number, index_formats=None):
+    """A copy of ``frame`` with every cell as text: ``formats`` per column (a format string or a
+    function), ``default`` for the other numeric columns; for :func:`markdown`.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+    formats : dict, optional
+        Column -> ``"{:.1f}"`` or a callable of the value.
+    default : callable
+        Format of numeric columns not in ``formats`` (default :func:`number`).
+    index_formats : str or callable, optional
+        Format of the index values.
+    """
+    import pandas as pd
+
+    def fmt(f):
+        return f.format if isinstance(f, str) else f
+
+    out = frame.copy().astype(object)
+    for col in frame.columns:
+        f = (formats or {}).get(col)
+        if f is not None or pd.api.types.is_numeric_dtype(frame[col]):
+            out[col] = [fmt(f or default)(v) for v in frame[col]]
+    if index_formats is not None:
+        out.index = pd.Index([fmt(index_formats)(v) for v in frame.index], name=frame.index.name)
+    return out
 
 
 def table1(track: pm.Track = pm.NOMINAL_TRACK, wheel: pm.Wheel = pm.NOMINAL_WHEEL, table=None,
@@ -133,11 +197,12 @@ def table1(track: pm.Track = pm.NOMINAL_TRACK, wheel: pm.Wheel = pm.NOMINAL_WHEE
             lo, hi = (display(name, profiles[k][name]) for k in ("lower", "upper"))
         else:
             lo = hi = None
-        rows.append({"symbol": sym, "parameter": meaning, "unit": unit,
-                     "lower": "" if lo is None or lo == nominal else _fmt(lo), "nominal": _fmt(nominal),
-                     "upper": "" if hi is None or hi == nominal else _fmt(hi)})
+        also = [display(name, x) for x in TABLE1_ALSO.get(name, ())]
+        lower = ", ".join(_fmt(x) for x in sorted([lo, *also])) if lo is not None else NOT_VARIED
+        rows.append({"symbol": sym, "parameter": meaning, "unit": unit, "lower": lower, "nominal": _fmt(nominal),
+                     "upper": NOT_VARIED if hi is None else _fmt(hi)})
     rows.append({"symbol": SYMBOLS["speed"][0], "parameter": "train speed", "unit": "km/h",
-                 "lower": _fmt(speeds_kmh[0]), "nominal": "", "upper": _fmt(speeds_kmh[1])})
+                 "lower": _fmt(speeds_kmh[0]), "nominal": "swept", "upper": _fmt(speeds_kmh[1])})
     return pd.DataFrame(rows).set_index("symbol")
 
 
@@ -165,6 +230,26 @@ def short_symbol(name: str) -> str:
     """Plain-text symbol of a parameter for table headers: "k_b", "rail profile"."""
     sym = SYMBOLS[name][0] if name in SYMBOLS else name
     return sym.strip("$").replace("\\", "")
+
+
+def case_label(parameter: str, level: str) -> str:
+    """A one-at-a-time variant for a table row: "$k_b$ lower", "rail profile upper"."""
+    return f"{SYMBOLS[parameter][0] if parameter in SYMBOLS else parameter} {level}"
+
+
+def doubling_frame(check: xr.Dataset):
+    """The doubling check (:func:`trackdeg.paper.studies.doubling_check`) for a page: one row per speed,
+    the relative changes under readable headers, as text (:func:`number`)."""
+    import pandas as pd
+
+    frame = pd.DataFrame({
+        "$N_t$": [f"{int(n)}" for n in check["harmonics"].values],
+        "$E_b/c_b$": check["change_energy"].values,
+        "$w_b(vt,t)$, per its max": check["change_deflection"].values,
+        "$F_c(t)$, per $Q$": check["change_contact_force"].values,
+        "$F_c(t)$, per its range": check["change_contact_force_dynamic"].values},
+        index=pd.Index([f"{v:g}" for v in check["speed_kmh"].values], name="speed (km/h)"))
+    return formatted(frame)
 
 
 def _scaled_unit(units: str, scale: float) -> str:

@@ -47,6 +47,14 @@ def trend_word(values, positions=None, fmt: str = "{:g}", unit: str = "", rel: f
     return "varies"
 
 
+def relation(value: float, limit: float, below: str = "below", above: str = "above",
+             equal: str = "equal to") -> str:
+    """``below`` when ``value < limit``, ``above`` when ``value > limit``, else ``equal``; ValueError on NaN."""
+    if not (math.isfinite(value) and math.isfinite(limit)):
+        raise ValueError(f"relation needs finite numbers; got {value!r}, {limit!r}")
+    return below if value < limit else (above if value > limit else equal)
+
+
 def share_word(mask) -> str:
     """"always", "never" or "not always" for a boolean array (e.g. over speeds)."""
     m = np.asarray(mask, bool).ravel()
