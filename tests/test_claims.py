@@ -292,7 +292,8 @@ def test_at_a_glance_keeps_whole_quotes_and_says_what_each_number_measures():
     frame = claims.at_a_glance(claims.table(values, claims=[claims.BY_KEY["fifteen_terms"],
                                                             claims.BY_KEY["pinned_pinned"]]))
     assert list(frame["claim"]) == [claims.BY_KEY["fifteen_terms"].quote, claims.BY_KEY["pinned_pinned"].quote]
-    assert list(frame["what ours measures"]) == [claims.BY_KEY["fifteen_terms"].how, claims.BY_KEY["pinned_pinned"].how]
+    assert list(frame["ours (what it measures)"]) == [f"0.00 ({claims.BY_KEY['fifteen_terms'].how})",
+                                                      f"880.00 ({claims.BY_KEY['pinned_pinned'].how})"]
     assert list(frame["verdict"]) == ["agrees", "agrees"]
     assert claims.at_a_glance(claims.table(values), width=10)["claim"].str.len().max() <= 12
 
@@ -309,7 +310,7 @@ def test_fifteen_terms_is_judged_by_the_solvers_tolerance():
     (3.335618e-08, 2, "3.3 × 10⁻⁸"), (-0.01936628, 2, "-0.019"), (76.798011, 3, "76.8"), (1372.103, 2, "1372"),
     (0.0, 2, "0"), (9.99e-5, 2, "1.0 × 10⁻⁴"), (12345.6, 3, "1.23 × 10⁴"), (float("nan"), 2, "–")])
 def test_number_prints_for_a_reader_without_e_notation(x, digits, text):
-    assert tables.number(x, digits) == text
+    assert tables.number(x, digits).replace("\u00a0", " ") == text
 
 
 def test_formatted_writes_every_numeric_cell_as_text_in_its_format():
@@ -317,7 +318,7 @@ def test_formatted_writes_every_numeric_cell_as_text_in_its_format():
 
     frame = pd.DataFrame({"a": [1.23456, 2e-7], "b": ["x", "y"], "c": [3, 4]}, index=[10.0, 20.0])
     out = tables.formatted(frame, {"c": "{:d} kg"}, index_formats="{:g}")
-    assert out.to_dict("list") == {"a": ["1.2", "2.0 × 10⁻⁷"], "b": ["x", "y"], "c": ["3 kg", "4 kg"]}
+    assert out.to_dict("list") == {"a": ["1.2", "2.0\u00a0×\u00a010⁻⁷"], "b": ["x", "y"], "c": ["3 kg", "4 kg"]}
     assert list(out.index) == ["10", "20"]
     assert not any("e-" in cell or "e+" in cell for cell in out.to_numpy().ravel())
 
@@ -334,3 +335,14 @@ def test_table1_has_no_blank_cells_and_every_level_of_the_study():
         row = t.loc[tables.SYMBOLS[name][0]]
         assert f"{tables.display(name, hi):.4g}" == row["upper"]
         assert f"{tables.display(name, lo):.4g}" in row["lower"]
+
+
+def test_level_effects_frame_has_one_row_per_parameter_and_speed_with_signed_values():
+    import xarray as xr
+
+    effects = xr.Dataset({"e": (("parameter", "compare_speed"), [[0.5, -1.25]])},
+                         coords={"parameter": ["ballast_stiffness"], "compare_speed": [100 / 3.6, 250 / 3.6],
+                                 "compare_speed_kmh": ("compare_speed", [100.0, 250.0])})
+    frame = tables.level_effects_frame(effects, {"e": "E"})
+    assert frame.to_dict("list") == {"parameter": ["$k_b$", "$k_b$"], "speed (km/h)": ["100", "250"],
+                                     "E": ["+0.50", "-1.25"]}

@@ -111,3 +111,10 @@ def test_pinned_pinned_study_finds_the_mode_at_its_closed_form_and_the_wheel_at_
     assert float(pp.bracket_low) < closed < float(pp.bracket_high)
     assert float(pp.height_ratio_doubled_sleepers) > 1.0  # undamped mode: height grows with the modelled length
     assert pp.receptance_wheel_at_sleeper.shape == (2,) and pp.receptance_wheel_at_sleeper.attrs["units"] == "m N-1"
+
+
+def test_first_resonances_drop_with_the_wheel_mass():
+    res = studies.first_resonances(TRACK, WHEEL, [0.0, 600.0, 1200.0], positions=("sleeper",), sleepers=30)
+    assert res.dims == ("position", "wheel_mass") and res.attrs["units"] == "Hz"
+    f = res.sel(position="sleeper").values
+    assert f[0] > f[1] > f[2] > 0  # a heavier wheel bouncing on the same track stiffness

@@ -343,7 +343,7 @@ def table(values: dict, rel_tol: float = 0.1, claims=CLAIMS):
 
 
 def at_a_glance(table, chapter: str = "parametric.html#the-claims-one-by-one", width: int | None = None):
-    """The claims table reduced for the first page: claim, where, paper, ours and what it measures, verdict, link.
+    """The claims table for the first page: claim, where, paper, ours with what it measures, verdict, link.
 
     Parameters
     ----------
@@ -357,17 +357,17 @@ def at_a_glance(table, chapter: str = "parametric.html#the-claims-one-by-one", w
     Returns
     -------
     pandas.DataFrame
-        "ours" is the recomputed value, "what ours measures" how it is
-        recomputed (the claim's ``how``), so that a bare number says what it is.
+        "ours (what it measures)" is the recomputed value followed by how it
+        is recomputed (the claim's ``how``), so that no number stands bare.
     """
     import pandas as pd
 
     def short(text):
         return text if width is None or len(text) <= width else text[:width].rsplit(" ", 1)[0] + " …"
 
+    ours = [f"{value} ({how})" if how else value for value, how in zip(table["ours"], table["how it is recomputed"])]
     return pd.DataFrame({"claim": [short(q) for q in table["paper's words"]], "where": table["where"],
-                         "paper": table["paper"], "ours": table["ours"],
-                         "what ours measures": table["how it is recomputed"], "verdict": table["verdict"],
+                         "paper": table["paper"], "ours (what it measures)": ours, "verdict": table["verdict"],
                          "chapter": f'<a href="{chapter}">parametric study</a>'}).reset_index(drop=True)
 
 

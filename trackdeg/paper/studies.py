@@ -33,7 +33,7 @@ from ..sweeps import design_variants
 
 __all__ = ["harmonics_convergence", "doubling_check", "history_dataset", "receptance_dataset",
            "peak_frequency", "pinned_pinned_study", "beam_on_elastic_foundation_stiffness",
-           "level_effects", "variant_resonances", "dynamic_stiffness_dataset"]
+           "level_effects", "variant_resonances", "first_resonances", "dynamic_stiffness_dataset"]
 
 
 def _attrs(units, long_name):
@@ -400,6 +400,30 @@ def variant_resonances(track: Track, wheel: Wheel, *, position="sleeper", beam="
         coords={"parameter": ("parameter", list(variants), _attrs("1", "design parameter varied")),
                 "level": ("level", ["lower", "nominal", "upper"], _attrs("1", "Table 1 level"))},
         attrs=_attrs("Hz", "first wheel/track resonance (receptance with the wheel)"))
+
+
+def first_resonances(track: Track, wheel: Wheel, wheel_masses, *, positions=("sleeper", "midspan"),
+                     beam: str = "timoshenko", sleepers: int = DEFAULT_SLEEPERS) -> xr.DataArray:
+    """First peak of the receptance (Hz) per excitation position and wheel mass (0: the free track).
+
+    :func:`trackdeg.first_resonance` with the wheel (``wheel``'s load and contact
+    stiffness, mass from ``wheel_masses``) standing at the excitation point.
+
+    Returns
+    -------
+    xarray.DataArray
+        Dimensions (``position``, ``wheel_mass``), Hz.
+    """
+    rows = [[first_resonance(track, wheel=None if m == 0 else Wheel(float(m), wheel.wheel_load,
+                                                                  wheel.contact_stiffness),
+                             position=pos, beam=beam, sleepers=sleepers) for m in wheel_masses]
+            for pos in positions]
+    return xr.DataArray(
+        np.array(rows), dims=("position", "wheel_mass"),
+        coords={"position": ("position", list(positions), _attrs("1", "excitation point")),
+                "wheel_mass": ("wheel_mass", np.asarray(wheel_masses, float),
+                               _attrs("kg", "unsprung wheel mass at the excitation point (0: no wheel)"))},
+        attrs=_attrs("Hz", "first resonance of the receptance (wheel at the excitation point)"))
 
 
 def dynamic_stiffness_dataset(sol: Solution, samples: int = 256) -> xr.Dataset:

@@ -38,10 +38,10 @@ SYMBOLS = {
     "bending_stiffness": (r"$EI$", "rail bending stiffness", "MN m²", 1e-6, "eq (3)"),
     "mass_per_length": (r"$\rho A$", "rail mass per unit length", "kg/m", 1.0, "eq (2)"),
     "shear_coefficient": (r"$\kappa$", "Timoshenko shear coefficient", "–", 1.0, "eqs (2)–(3)"),
-    "youngs_modulus": (r"$E$", "Young's modulus of rail steel", "GPa", 1e-9, "Sec 3 (G = E/2(1 + ν))"),
-    "poisson_ratio": (r"$\nu$", "Poisson's ratio of rail steel", "–", 1.0, "Sec 3 (G = E/2(1 + ν))"),
-    "shear_modulus": (r"$G$", "shear modulus of rail steel, E / 2(1 + ν)", "GPa", 1e-9, "eqs (2)–(3)"),
-    "density": (r"$\rho$", "density of rail steel", "kg/m³", 1.0, "eq (3) (ρI)"),
+    "youngs_modulus": (r"$E$", "Young's modulus of rail steel", "GPa", 1e-9, r"Sec 3 ($G = E/2(1 + \nu)$)"),
+    "poisson_ratio": (r"$\nu$", "Poisson's ratio of rail steel", "–", 1.0, r"Sec 3 ($G = E/2(1 + \nu)$)"),
+    "shear_modulus": (r"$G$", r"shear modulus of rail steel, $E/2(1 + \nu)$", "GPa", 1e-9, "eqs (2)–(3)"),
+    "density": (r"$\rho$", "density of rail steel", "kg/m³", 1.0, r"eq (3) ($\rho I$)"),
     "pad_stiffness": (r"$k_p$", "railpad stiffness", "MN/m", 1e-6, "eq (5)"),
     "pad_damping": (r"$c_p$", "railpad damping", "kN s/m", 1e-3, "eq (5)"),
     "sleeper_mass": (r"$M_s$", "sleeper mass per rail (half a sleeper)", "kg", 1.0, "eq (6)"),
@@ -51,9 +51,9 @@ SYMBOLS = {
     "ballast_damping": (r"$c_b$", "ballast/subgrade damping per sleeper and rail", "kN s/m", 1e-3,
                         "eq (6)"),
     "wheel_mass": (r"$m_w$", "unsprung wheel mass", "kg", 1.0, "eq (1)"),
-    "wheel_load": (r"$Q$", "static wheel load (half the axle load)", "kN", 1e-3, "eq (1) (m_tot g)"),
-    "contact_stiffness": (r"$k_H$", "linearised Hertz contact stiffness, (3×10²² Q)^(1/3)", "MN/m", 1e-6,
-                          "eq (4); Sec 3"),
+    "wheel_load": (r"$Q$", "static wheel load (half the axle load)", "kN", 1e-3, r"eq (1) ($m_\mathrm{tot}g$)"),
+    "contact_stiffness": (r"$k_H$", r"linearised Hertz contact stiffness, $\sqrt[3]{3\times10^{22}\,Q}$ ($Q$ in N)",
+                          "MN/m", 1e-6, "eq (4); Sec 3"),
     "speed": (r"$v$", "train speed", "km/h", 3.6, "eqs (1)–(2)"),
     "rail_profile": ("rail profile", "rail section (EI, ρA)", "", 1.0, "Table 1"),
 }
@@ -68,10 +68,10 @@ QUANTITIES = (
     (r"$w_{s,0}(t)$", "displacement of sleeper 0", "m", "eqs (5)–(6)"),
     (r"$F_c(t)$", "wheel–rail contact force", "N", "eq (4)"),
     (r"$\omega$, $f$", "angular frequency, frequency", "rad/s, Hz", "Sec 2.1"),
-    (r"$N_t$", "contact-force harmonics kept on each side (2 N_t + 1 Fourier terms)", "–", "eq (9)"),
+    (r"$N_t$", "contact-force harmonics kept on each side ($2N_t + 1$ Fourier terms)", "–", "eq (9)"),
     (r"$E_{\mathrm{diss},0}$", "energy dissipated in the ballast under one sleeper per passage", "J", "eq (42)"),
-    (r"$E_{\mathrm{diss},0}/c_b$", "dissipation per unit ballast damping (the degradation indicator)",
-     "m²/s", "eq (43)"),
+    (r"$E_{\mathrm{diss},0}/c_b$",
+     "dissipation per unit ballast damping, the degradation indicator (the chapters' $E_b/c_b$)", "m²/s", "eq (43)"),
     (r"$f_1$", "first wheel/track resonance frequency", "Hz", "App A"),
     (r"$k_{\mathrm{st}}$", r"static track stiffness $F_0/w_b(x_F)$ ($k_{\mathrm{st,min}}$: at midspan)", "MN/m",
      "eqs (49)–(52)"),
@@ -79,7 +79,7 @@ QUANTITIES = (
     (r"$k_{\mathrm{dyn},2}$", "dynamic stiffness $F_c(t)/w_b(vt, t)$", "MN/m", "eq (55)"),
     (r"$\Delta k_{\mathrm{dyn},i}/k_{\mathrm{st,min}}$", r"variation of $k_{\mathrm{dyn},i}$ over a sleeper bay, "
      "per static stiffness at midspan", "%", "eq (56)"),
-    (r"$\Delta_p$", "spread of E/c_b over the Table 1 levels of parameter p", "m²/s", "Table 2"),
+    (r"$\Delta_p$", "spread of $E_b/c_b$ over the Table 1 levels of parameter $p$", "m²/s", "Table 2"),
     (r"$S_i$, $S_{T,i}$", "first-order and total Sobol indices", "–", "sensitivity chapter"),
 )
 """Derived quantities of the glossary: symbol, meaning, unit, where defined."""
@@ -105,7 +105,8 @@ _SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
 
 
 def number(x: float, digits: int = 2) -> str:
-    """``x`` for a reader: fixed point from 0.001 to 9999 ("0.012", "123"), else "1.2 × 10⁻⁵"; never e-notation.
+    """``x`` for a reader: fixed point from 0.001 to 9999 ("0.012", "123"), else "1.2 × 10⁻⁵" (no-break
+    spaces, so that it never wraps); never e-notation.
 
     Parameters
     ----------
@@ -124,7 +125,7 @@ def number(x: float, digits: int = 2) -> str:
     mantissa = x / 10.0 ** exp
     if round(abs(mantissa), digits - 1) >= 10:
         mantissa, exp = mantissa / 10, exp + 1
-    return f"{mantissa:.{digits - 1}f} × 10{str(exp).translate(_SUPERSCRIPT)}"
+    return f"{mantissa:.{digits - 1}f}\u00a0×\u00a010{str(exp).translate(_SUPERSCRIPT)}"  # no-break spaces
 
 
 def formatted(frame, formats: dict | None = None, default=number, index_formats=None):
@@ -250,6 +251,19 @@ def doubling_frame(check: xr.Dataset):
         "$F_c(t)$, per its range": check["change_contact_force_dynamic"].values},
         index=pd.Index([f"{v:g}" for v in check["speed_kmh"].values], name="speed (km/h)"))
     return formatted(frame)
+
+
+def level_effects_frame(effects: xr.Dataset, names: dict):
+    """Effects of the Table 1 levels (:func:`trackdeg.paper.studies.level_effects`) for a page: one row per
+    parameter and speed, one column per quantity (``names``: variable -> header), as signed text."""
+    import pandas as pd
+
+    frame = effects[list(names)].to_dataframe()
+    speeds = effects["compare_speed_kmh"].to_series() if "compare_speed_kmh" in effects else None
+    rows = [{"parameter": SYMBOLS[p][0] if p in SYMBOLS else p,
+             "speed (km/h)": f"{(speeds[v] if speeds is not None else 3.6 * v):.0f}",
+             **{names[k]: f"{row[k]:+.2f}" for k in names}} for (p, v), row in frame.iterrows()]
+    return pd.DataFrame(rows)
 
 
 def _scaled_unit(units: str, scale: float) -> str:
@@ -418,7 +432,7 @@ def glossary(track: pm.Track = pm.NOMINAL_TRACK, wheel: pm.Wheel = pm.NOMINAL_WH
     rows.append({"symbol": SYMBOLS["speed"][0], "meaning": "train speed", "unit": "km/h",
                  "nominal value": "0–300 (swept)", "where defined": SYMBOLS["speed"][4]})
     for sym, meaning, unit, where in QUANTITIES:
-        rows.append({"symbol": sym, "meaning": meaning, "unit": unit, "nominal value": "",
+        rows.append({"symbol": sym, "meaning": meaning, "unit": unit, "nominal value": NOT_VARIED,
                      "where defined": where})
     return pd.DataFrame(rows)
 
