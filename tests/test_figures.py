@@ -26,7 +26,7 @@ def _levels(peaks):
 @pytest.mark.parametrize("peaks,panels", [((1.0, 2.0, 3.0), 1), ((1.0, 2.0, 100.0), 2)])
 def test_a_dominant_level_gets_its_own_panel_and_the_others_keep_their_scale(peaks, panels):
     fig = figures.levels_figure(_levels(peaks), "ballast_stiffness", "t", variable="y", scale=1.0,
-                                marks_kmh=(80.0, 140.0), marks_label="window")
+                                marks_kmh=(80.0, 140.0), marks_label="window", dominant=4.0)
     axes = fig.axes
     assert len(axes) == panels
     others = max(1.0 + p for p in sorted(peaks)[:-1])
@@ -42,4 +42,10 @@ def test_a_dominant_level_gets_its_own_panel_and_the_others_keep_their_scale(pea
 def test_without_marks_label_the_legend_stays_beside_the_axes():
     fig = figures.levels_figure(_levels((1.0, 2.0, 3.0)), "ballast_stiffness", "t", variable="y", scale=1.0)
     assert fig.legends == [] and fig.axes[0].get_legend() is not None
+    plt.close(fig)
+
+
+def test_no_second_panel_unless_asked():
+    fig = figures.levels_figure(_levels((1.0, 2.0, 100.0)), "ballast_stiffness", "t", variable="y", scale=1.0)
+    assert len(fig.axes) == 1
     plt.close(fig)

@@ -61,18 +61,19 @@ def plot_levels(ax, ds, parameter, variable="energy_per_unit_damping", scale=1e4
 
 
 def levels_figure(ds, parameter, title, variable="energy_per_unit_damping", scale=1e4, ylabel=ENERGY_LABEL,
-                  extra=None, marks_kmh=(), marks_label="", dominant=4.0):
+                  extra=None, marks_kmh=(), marks_label="", dominant=None):
     """One figure of ``variable`` against speed at the Table 1 levels of ``parameter`` (Figs 5, 7-14).
 
     ``marks_kmh`` draws dashed vertical lines, named ``marks_label`` in the legend
     (e.g. the operational window of conventional lines). When the largest curve
     peaks more than ``dominant`` times higher than every other, the figure gets a
     second panel: the upper panel is scaled to the other curves (the dominant one
-    runs off its top), the lower one shows the dominant curve in full.
+    runs off its top), the lower one shows the dominant curve in full (``None``:
+    never).
     """
     sub = ds[variable].sel(parameter=parameter)
     peaks = sorted(float(sub.sel(level=lvl).max()) for lvl in sub.level.values)
-    split = len(peaks) > 1 and peaks[-2] > 0 and peaks[-1] > dominant * peaks[-2]
+    split = dominant is not None and len(peaks) > 1 and peaks[-2] > 0 and peaks[-1] > dominant * peaks[-2]
     height = 6.6 if split else (4.4 if marks_label else 3.4)
     fig, axs = plt.subplots(2 if split else 1, 1, figsize=(COLUMN_WIDTH, height), sharex=True, squeeze=False,
                             height_ratios=(1.4, 1) if split else None)
