@@ -52,3 +52,12 @@ def test_share_phrase_says_every_none_or_the_percentage_without_rounding_to_an_e
     assert words.share_phrase(0.001) == "at under 1 % of the speeds"
     with pytest.raises(ValueError, match="share"):
         words.share_phrase(1.5)
+
+
+def test_relation_names_the_side_of_the_limit():
+    assert words.relation(1.2e-4, 1e-4) == "above"
+    assert words.relation(0.9e-4, 1e-4) == "below"
+    assert words.relation(1e-4, 1e-4) == "equal to"
+    assert words.relation(2.0, 1.0, below="within", above="beyond") == "beyond"
+    with pytest.raises(ValueError):
+        words.relation(float("nan"), 1.0)

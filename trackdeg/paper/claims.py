@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..moving import DEFAULT_NUMERICS
 from . import measures as ms
 from .words import (  # noqa: F401
     AGREES,
@@ -239,8 +240,8 @@ CLAIMS = (
           "higher speeds", "growing", "holds",
           how="trend of E_Timoshenko − E_Euler over 80, 140, 250, 300 km/h"),
     Claim("fifteen_terms", "Sec 3 (Fig 2)", "15 terms [2 N_t + 1] are sufficient for convergence", "15 terms",
-          "below", 1e-3, how="|E(N_t = 7) / E(largest N_t) − 1| at the model chapter's speed, against the "
-          "solver's tolerance"),
+          "below", DEFAULT_NUMERICS.tolerance, how="|E(N_t = 7) / E(largest N_t) − 1| at the model chapter's "
+          "speed, against the solver's tolerance (Numerics.tolerance)"),
     Claim("pinned_pinned", "Sec 3.1 (Fig 4)", "the pinned-pinned resonance at about 900 Hz", "≈ 900 Hz",
           "within", 900.0, how="lowest peak of the free track's midspan receptance near the closed form"),
     Claim("wheel_lowers_first", "Sec 3.1 (Fig 4)", "the wheel mass shifts the first resonance peak to a "
@@ -399,8 +400,8 @@ def table(values: dict, rel_tol: float = 0.1, claims=CLAIMS):
     return pd.DataFrame(rows).set_index("key")
 
 
-def at_a_glance(table, chapter: str = "parametric.html#the-claims-one-by-one", width: int = 90):
-    """The claims table reduced for the first page: claim, where, paper, ours, verdict, link.
+def at_a_glance(table, chapter: str = "parametric.html#the-claims-one-by-one", width: int | None = None):
+    """The claims table for the first page: claim, where, paper, ours with what it measures, verdict, link.
 
     Parameters
     ----------
@@ -408,20 +409,23 @@ def at_a_glance(table, chapter: str = "parametric.html#the-claims-one-by-one", w
         Output of :func:`table`.
     chapter : str
         Link target of every row (relative to the first page).
-    width : int
-        Longest quote shown, characters.
+    width : int, optional
+        Longest quote shown, characters (None: the whole quote).
 
     Returns
     -------
     pandas.DataFrame
+        "ours (what it measures)" is the recomputed value followed by how it
+        is recomputed (the claim's ``how``), so that no number stands bare.
     """
     import pandas as pd
 
     def short(text):
-        return text if len(text) <= width else text[:width].rsplit(" ", 1)[0] + " …"
+        return text if width is None or len(text) <= width else text[:width].rsplit(" ", 1)[0] + " …"
 
+    ours = [f"{value} ({how})" if how else value for value, how in zip(table["ours"], table["how it is recomputed"])]
     return pd.DataFrame({"claim": [short(q) for q in table["paper's words"]], "where": table["where"],
-                         "paper": table["paper"], "ours": table["ours"], "verdict": table["verdict"],
+                         "paper": table["paper"], "ours (what it measures)": ours, "verdict": table["verdict"],
                          "chapter": f'<a href="{chapter}">parametric study</a>'}).reset_index(drop=True)
 
 

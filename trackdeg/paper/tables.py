@@ -27,6 +27,9 @@ TABLE2_PARAMETERS = ("ballast_stiffness", "pad_stiffness", "sleeper_spacing", "w
 """Parameters in the column order of the paper's Table 2."""
 
 
+NOT_VARIED = "–"
+"""Table 1's lower and upper cells of a parameter the study does not vary."""
+
 TABLE1_ALSO = {"pad_stiffness": (200e6,)}
 """Values that Table 1 lists besides its lower, nominal and upper levels, SI (the pad row reads "30, 200")."""
 
@@ -35,10 +38,10 @@ SYMBOLS = {
     "bending_stiffness": (r"$EI$", "rail bending stiffness", "MN m²", 1e-6, "eq (3)"),
     "mass_per_length": (r"$\rho A$", "rail mass per unit length", "kg/m", 1.0, "eq (2)"),
     "shear_coefficient": (r"$\kappa$", "Timoshenko shear coefficient", "–", 1.0, "eqs (2)–(3)"),
-    "youngs_modulus": (r"$E$", "Young's modulus of rail steel", "GPa", 1e-9, "Sec 3 (G = E/2(1 + ν))"),
-    "poisson_ratio": (r"$\nu$", "Poisson's ratio of rail steel", "–", 1.0, "Sec 3 (G = E/2(1 + ν))"),
-    "shear_modulus": (r"$G$", "shear modulus of rail steel, E / 2(1 + ν)", "GPa", 1e-9, "eqs (2)–(3)"),
-    "density": (r"$\rho$", "density of rail steel", "kg/m³", 1.0, "eq (3) (ρI)"),
+    "youngs_modulus": (r"$E$", "Young's modulus of rail steel", "GPa", 1e-9, r"Sec 3 ($G = E/2(1 + \nu)$)"),
+    "poisson_ratio": (r"$\nu$", "Poisson's ratio of rail steel", "–", 1.0, r"Sec 3 ($G = E/2(1 + \nu)$)"),
+    "shear_modulus": (r"$G$", r"shear modulus of rail steel, $E/2(1 + \nu)$", "GPa", 1e-9, "eqs (2)–(3)"),
+    "density": (r"$\rho$", "density of rail steel", "kg/m³", 1.0, r"eq (3) ($\rho I$)"),
     "pad_stiffness": (r"$k_p$", "railpad stiffness", "MN/m", 1e-6, "eq (5)"),
     "pad_damping": (r"$c_p$", "railpad damping", "kN s/m", 1e-3, "eq (5)"),
     "sleeper_mass": (r"$M_s$", "sleeper mass per rail (half a sleeper)", "kg", 1.0, "eq (6)"),
@@ -48,9 +51,9 @@ SYMBOLS = {
     "ballast_damping": (r"$c_b$", "ballast/subgrade damping per sleeper and rail", "kN s/m", 1e-3,
                         "eq (6)"),
     "wheel_mass": (r"$m_w$", "unsprung wheel mass", "kg", 1.0, "eq (1)"),
-    "wheel_load": (r"$Q$", "static wheel load (half the axle load)", "kN", 1e-3, "eq (1) (m_tot g)"),
-    "contact_stiffness": (r"$k_H$", "linearised Hertz contact stiffness, (3×10²² Q)^(1/3)", "MN/m", 1e-6,
-                          "eq (4); Sec 3"),
+    "wheel_load": (r"$Q$", "static wheel load (half the axle load)", "kN", 1e-3, r"eq (1) ($m_\mathrm{tot}g$)"),
+    "contact_stiffness": (r"$k_H$", r"linearised Hertz contact stiffness, $\sqrt[3]{3\times10^{22}\,Q}$ ($Q$ in N)",
+                          "MN/m", 1e-6, "eq (4); Sec 3"),
     "speed": (r"$v$", "train speed", "km/h", 3.6, "eqs (1)–(2)"),
     "rail_profile": ("rail profile", "rail section (EI, ρA)", "", 1.0, "Table 1"),
 }
@@ -58,19 +61,25 @@ SYMBOLS = {
 
 QUANTITIES = (
     # symbol, meaning, unit, where defined
-    (r"$w(x, t)$", "rail deflection", "m", "eqs (2)–(3)"),
-    (r"$w_b(x, t)$", "rail deflection under the wheel, $w(vt, t)$", "m", "eq (1)"),
+    (r"$w_b(x, t)$", "rail deflection at $x$ and time $t$, downward positive", "m", "eqs (2)–(3)"),
+    (r"$w_b(vt, t)$", "rail deflection under the moving wheel (the contact point)", "m", "eqs (4), (33)"),
+    (r"$\psi_b(x, t)$", "rotation of the rail cross-section (Timoshenko)", "rad", "eqs (2)–(3)"),
+    (r"$w_w(t)$", "wheel displacement, downward positive", "m", "eqs (1), (35)"),
+    (r"$w_{s,0}(t)$", "displacement of sleeper 0", "m", "eqs (5)–(6)"),
     (r"$F_c(t)$", "wheel–rail contact force", "N", "eq (4)"),
     (r"$\omega$, $f$", "angular frequency, frequency", "rad/s, Hz", "Sec 2.1"),
-    (r"$N_t$", "contact-force harmonics kept on each side (2 N_t + 1 Fourier terms)", "–", "eq (9)"),
+    (r"$N_t$", "contact-force harmonics kept on each side ($2N_t + 1$ Fourier terms)", "–", "eq (9)"),
     (r"$E_{\mathrm{diss},0}$", "energy dissipated in the ballast under one sleeper per passage", "J", "eq (42)"),
-    (r"$E_{\mathrm{diss},0}/c_b$", "dissipation per unit ballast damping (the degradation indicator)",
-     "m²/s", "eq (43)"),
+    (r"$E_{\mathrm{diss},0}/c_b$",
+     "dissipation per unit ballast damping, the degradation indicator (the chapters' $E_b/c_b$)", "m²/s", "eq (43)"),
     (r"$f_1$", "first wheel/track resonance frequency", "Hz", "App A"),
-    (r"$k_{\mathrm{stat}}$", "static track stiffness", "MN/m", "eq (49)"),
-    (r"$k_{\mathrm{dyn},1}$", "dynamic stiffness Q / w_b", "MN/m", "eq (54)"),
-    (r"$k_{\mathrm{dyn},2}$", "dynamic stiffness F_c / w_b", "MN/m", "eq (55)"),
-    (r"$\Delta_p$", "spread of E/c_b over the Table 1 levels of parameter p", "m²/s", "Table 2"),
+    (r"$k_{\mathrm{st}}$", r"static track stiffness $F_0/w_b(x_F)$ ($k_{\mathrm{st,min}}$: at midspan)", "MN/m",
+     "eqs (49)–(52)"),
+    (r"$k_{\mathrm{dyn},1}$", "dynamic stiffness $Q/w_b(vt, t)$", "MN/m", "eq (54)"),
+    (r"$k_{\mathrm{dyn},2}$", "dynamic stiffness $F_c(t)/w_b(vt, t)$", "MN/m", "eq (55)"),
+    (r"$\Delta k_{\mathrm{dyn},i}/k_{\mathrm{st,min}}$", r"variation of $k_{\mathrm{dyn},i}$ over a sleeper bay, "
+     "per static stiffness at midspan", "%", "eq (56)"),
+    (r"$\Delta_p$", "spread of $E_b/c_b$ over the Table 1 levels of parameter $p$", "m²/s", "Table 2"),
     (r"$S_i$, $S_{T,i}$", "first-order and total Sobol indices", "–", "sensitivity chapter"),
 )
 """Derived quantities of the glossary: symbol, meaning, unit, where defined."""
@@ -102,7 +111,63 @@ def display(name: str, value: float) -> float:
 
 
 def _fmt(x: float) -> str:
-    return f"{x:.4g}"
+    return f"{x:.0f}" if abs(x) >= 1e4 else f"{x:.4g}"
+
+
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def number(x: float, digits: int = 2) -> str:
+    """``x`` for a reader: fixed point from 0.001 to 9999 ("0.012", "123"), else "1.2 × 10⁻⁵" (no-break
+    spaces, so that it never wraps); never e-notation.
+
+    Parameters
+    ----------
+    x : float
+    digits : int
+        Significant digits (>= 1). A non-finite value prints as "–".
+    """
+    x = float(x)
+    if not np.isfinite(x):
+        return "–"
+    if x == 0:
+        return "0"
+    exp = int(np.floor(np.log10(abs(x))))
+    if -3 <= exp < 4:
+        return f"{x:.{max(digits - 1 - exp, 0)}f}"
+    mantissa = x / 10.0 ** exp
+    if round(abs(mantissa), digits - 1) >= 10:
+        mantissa, exp = mantissa / 10, exp + 1
+    return f"{mantissa:.{digits - 1}f}\u00a0×\u00a010{str(exp).translate(_SUPERSCRIPT)}"  # no-break spaces
+
+
+def formatted(frame, formats: dict | None = None, default=number, index_formats=None):
+    """A copy of ``frame`` with every cell as text: ``formats`` per column (a format string or a
+    function), ``default`` for the other numeric columns; for :func:`markdown`.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+    formats : dict, optional
+        Column -> ``"{:.1f}"`` or a callable of the value.
+    default : callable
+        Format of numeric columns not in ``formats`` (default :func:`number`).
+    index_formats : str or callable, optional
+        Format of the index values.
+    """
+    import pandas as pd
+
+    def fmt(f):
+        return f.format if isinstance(f, str) else f
+
+    out = frame.copy().astype(object)
+    for col in frame.columns:
+        f = (formats or {}).get(col)
+        if f is not None or pd.api.types.is_numeric_dtype(frame[col]):
+            out[col] = [fmt(f or default)(v) for v in frame[col]]
+    if index_formats is not None:
+        out.index = pd.Index([fmt(index_formats)(v) for v in frame.index], name=frame.index.name)
+    return out
 
 
 def table1(track: pm.Track = pm.NOMINAL_TRACK, wheel: pm.Wheel = pm.NOMINAL_WHEEL, table=None,
@@ -146,11 +211,12 @@ def table1(track: pm.Track = pm.NOMINAL_TRACK, wheel: pm.Wheel = pm.NOMINAL_WHEE
             lo, hi = (display(name, profiles[k][name]) for k in ("lower", "upper"))
         else:
             lo = hi = None
-        rows.append({"symbol": sym, "parameter": meaning, "unit": unit,
-                     "lower": "" if lo is None or lo == nominal else _fmt(lo), "nominal": _fmt(nominal),
-                     "upper": "" if hi is None or hi == nominal else _fmt(hi)})
+        also = [display(name, x) for x in TABLE1_ALSO.get(name, ())]
+        lower = ", ".join(_fmt(x) for x in sorted([lo, *also])) if lo is not None else NOT_VARIED
+        rows.append({"symbol": sym, "parameter": meaning, "unit": unit, "lower": lower, "nominal": _fmt(nominal),
+                     "upper": NOT_VARIED if hi is None else _fmt(hi)})
     rows.append({"symbol": SYMBOLS["speed"][0], "parameter": "train speed", "unit": "km/h",
-                 "lower": _fmt(speeds_kmh[0]), "nominal": "", "upper": _fmt(speeds_kmh[1])})
+                 "lower": _fmt(speeds_kmh[0]), "nominal": "swept", "upper": _fmt(speeds_kmh[1])})
     return pd.DataFrame(rows).set_index("symbol")
 
 
@@ -178,6 +244,39 @@ def short_symbol(name: str) -> str:
     """Plain-text symbol of a parameter for table headers: "k_b", "rail profile"."""
     sym = SYMBOLS[name][0] if name in SYMBOLS else name
     return sym.strip("$").replace("\\", "")
+
+
+def case_label(parameter: str, level: str) -> str:
+    """A one-at-a-time variant for a table row: "$k_b$ lower", "rail profile upper"."""
+    return f"{SYMBOLS[parameter][0] if parameter in SYMBOLS else parameter} {level}"
+
+
+def doubling_frame(check: xr.Dataset):
+    """The doubling check (:func:`trackdeg.paper.studies.doubling_check`) for a page: one row per speed,
+    the relative changes under readable headers, as text (:func:`number`)."""
+    import pandas as pd
+
+    frame = pd.DataFrame({
+        "$N_t$": [f"{int(n)}" for n in check["harmonics"].values],
+        "$E_b/c_b$": check["change_energy"].values,
+        "$w_b(vt,t)$, per its max": check["change_deflection"].values,
+        "$F_c(t)$, per $Q$": check["change_contact_force"].values,
+        "$F_c(t)$, per its range": check["change_contact_force_dynamic"].values},
+        index=pd.Index([f"{v:g}" for v in check["speed_kmh"].values], name="speed (km/h)"))
+    return formatted(frame)
+
+
+def level_effects_frame(effects: xr.Dataset, names: dict):
+    """Effects of the Table 1 levels (:func:`trackdeg.paper.studies.level_effects`) for a page: one row per
+    parameter and speed, one column per quantity (``names``: variable -> header), as signed text."""
+    import pandas as pd
+
+    frame = effects[list(names)].to_dataframe()
+    speeds = effects["compare_speed_kmh"].to_series() if "compare_speed_kmh" in effects else None
+    rows = [{"parameter": SYMBOLS[p][0] if p in SYMBOLS else p,
+             "speed (km/h)": f"{(speeds[v] if speeds is not None else 3.6 * v):.0f}",
+             **{names[k]: f"{row[k]:+.2f}" for k in names}} for (p, v), row in frame.iterrows()]
+    return pd.DataFrame(rows)
 
 
 def _scaled_unit(units: str, scale: float) -> str:
@@ -346,7 +445,7 @@ def glossary(track: pm.Track = pm.NOMINAL_TRACK, wheel: pm.Wheel = pm.NOMINAL_WH
     rows.append({"symbol": SYMBOLS["speed"][0], "meaning": "train speed", "unit": "km/h",
                  "nominal value": "0–300 (swept)", "where defined": SYMBOLS["speed"][4]})
     for sym, meaning, unit, where in QUANTITIES:
-        rows.append({"symbol": sym, "meaning": meaning, "unit": unit, "nominal value": "",
+        rows.append({"symbol": sym, "meaning": meaning, "unit": unit, "nominal value": NOT_VARIED,
                      "where defined": where})
     return pd.DataFrame(rows)
 
