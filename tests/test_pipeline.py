@@ -308,14 +308,55 @@ def test_reserved_part_dimension_is_refused(tmp_path):
         tio.save_results(ds, tmp_path / "bad.nc")
 
 
-@pytest.mark.skip(reason="executing explorer_live.ipynb under papermill hung (kernel idle after the widget cell); "
-                  "not yet understood, so it is not run where it would stall the suite")
-def test_live_explorer_runs_against_the_model(driver, root, tmp_path):
+def _live_explorer(driver, root, tmp_path) -> Path:
     chapter = driver.Chapter("explorer_live", "book/explorer_live", root / "book" / "explorer_live.ipynb")
-    driver.execute(chapter, tmp_path / "live.ipynb", tmp_path, {"speed_step_kmh": 40.0})
-    outputs = [o for c in json.loads((tmp_path / "live.ipynb").read_text())["cells"] for o in c.get("outputs", [])]
-    assert any("application/vnd.jupyter.widget-view+json" in o.get("data", {}) for o in outputs), "no widgets"
+    driver.execute(chapter, tmp_path / "live.ipynb", tmp_path, {"speed_step_kmh": 40.0}, cell_timeout=120)
+    return tmp_path / "live.ipynb"
+
+
+def test_live_explorer_runs_headless_against_the_model(driver, root, tmp_path):
+    """papermill runs the widget notebook to the end (it hung while the figure sat in an Output widget)."""
+    outputs = [o for c in json.loads(_live_explorer(driver, root, tmp_path).read_text())["cells"]
+               for o in c.get("outputs", [])]
     assert not any(o.get("output_type") == "error" for o in outputs)
+    assert any("application/vnd.jupyter.widget-view+json" in o.get("data", {}) for o in outputs), "no sliders"
+    assert len([o for o in outputs if "image/png" in o.get("data", {})]) == 1, "not one figure"
+
+
+def test_live_explorer_slider_redraws_the_figure(root, tmp_path):
+    """A front end's slider update (a comm message, as JupyterLab sends it) replaces the figure by a new one."""
+    from jupyter_client.manager import KernelManager
+
+    cells = json.loads((root / "book" / "explorer_live.ipynb").read_text())["cells"]
+    code = ["".join(c["source"]) for c in cells if c["cell_type"] == "code"]
+    code.insert(code.index(next(c for c in code if "speed_step_kmh =" in c)) + 1, "speed_step_kmh = 40.0")
+    km = KernelManager(kernel_name="trackdeg", transport="ipc", ip=str(tmp_path / "kernel"))
+    km.start_kernel(cwd=str(tmp_path))
+    kc = km.client()
+    kc.start_channels()
+    try:
+        kc.wait_for_ready(timeout=60)
+        shown = []
+        for source in code:
+            reply = kc.execute_interactive(source, timeout=120, output_hook=shown.append)
+            assert reply["content"]["status"] == "ok", reply["content"]
+        before = [m["content"]["data"]["image/png"] for m in shown if "image/png" in m["content"].get("data", {})]
+        assert len(before) == 1
+        found = []
+        kc.execute_interactive('print(sliders["ballast_mn"].model_id, shown.display_id)', timeout=60,
+                               output_hook=lambda msg: found.append(msg["content"].get("text", "")))
+        model_id, display_id = "".join(found).split()
+        state = {"method": "update", "state": {"value": 150.0}, "buffer_paths": []}
+        kc.shell_channel.send(kc.session.msg("comm_msg", {"comm_id": model_id, "data": state}))
+        while True:
+            msg = kc.get_iopub_msg(timeout=120)
+            if msg["msg_type"] == "update_display_data":
+                break
+        assert msg["content"]["transient"]["display_id"] == display_id
+        assert msg["content"]["data"]["image/png"] not in ("", before[0])
+    finally:
+        kc.stop_channels()
+        km.shutdown_kernel(now=True)
 
 
 def test_project_kernel_and_lab_are_installed(root):

@@ -156,8 +156,12 @@ def check_params(chapter: Chapter, params: dict) -> dict:
     return checked
 
 
-def execute(chapter: Chapter, output: Path, cwd: Path, parameters: dict, svg: bool = False) -> float:
-    """Execute ``chapter`` into ``output`` (else ``<name>.failed.ipynb``) over IPC, not TCP; seconds."""
+def execute(chapter: Chapter, output: Path, cwd: Path, parameters: dict, svg: bool = False,
+            cell_timeout: int | None = None) -> float:
+    """Execute ``chapter`` into ``output`` (else ``<name>.failed.ipynb``) over IPC, not TCP; seconds.
+
+    ``cell_timeout`` [s] bounds each cell (default: none, a chapter's sweep may take minutes).
+    """
     import papermill
     import traitlets
     from jupyter_client.kernelspec import KernelSpecManager
@@ -178,7 +182,8 @@ def execute(chapter: Chapter, output: Path, cwd: Path, parameters: dict, svg: bo
     start = time.perf_counter()
     try:
         papermill.execute_notebook(str(chapter.path), str(partial), parameters=parameters, kernel_name=kernel,
-                                   cwd=str(cwd), progress_bar=False, kernel_manager_class=IPCKernelManager)
+                                   cwd=str(cwd), progress_bar=False, kernel_manager_class=IPCKernelManager,
+                                   execution_timeout=cell_timeout)
     except PapermillExecutionError as exc:
         failed = output.with_name(f"{chapter.name}.failed.ipynb")
         os.replace(partial, failed)
