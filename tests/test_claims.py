@@ -285,3 +285,52 @@ def test_peak_speed_is_the_largest_value_refined_or_the_end():
     peaked = np.array([0, 1, 5, 9, 5, 1, 0, 0, 0, 0, 0.0])   # symmetric peak at x = 3
     da = xr.DataArray(np.array([rising, peaked]), dims=("case", "speed"), coords={"speed": x})
     np.testing.assert_allclose(measures.peak_speed(da).values, [10.0, 3.0])
+
+
+def test_speed_bands_are_the_runs_of_the_mask_with_their_end_speeds():
+    kmh = np.arange(10.0, 71.0, 10.0)
+    mask = xr.DataArray([True, True, False, True, False, False, True], dims="speed", coords=_speed_coords(kmh))
+    assert measures.speed_bands(mask) == [(10.0, 20.0), (40.0, 40.0), (70.0, 70.0)]
+    assert measures.speed_bands(mask & False) == []
+    with pytest.raises(ValueError, match="along 'speed' only"):
+        measures.speed_bands(xr.DataArray([[True]], dims=("level", "speed")))
+
+
+def test_bands_phrase_never_prints_an_empty_or_degenerate_range():
+    assert claims.bands_phrase([(10.0, 20.0), (40.0, 40.0), (70.0, 70.0)]) == "10–20, 40 and 70 km/h"
+    assert claims.bands_phrase([]) == "no speed"
+    assert claims.except_bands([]) == "at every speed of the grid"
+    assert claims.except_bands([(150.0, 170.0)]) == "except at 150–170 km/h"
+
+
+@pytest.mark.parametrize("bands,note", [
+    ([], ""),
+    ([(145.0, 165.0)], ", around a resonance peak of X (155.0 km/h)"),
+    ([(75.0, 80.0), (145.0, 165.0)], ", each band around a resonance peak of X (77.5 and 155.0 km/h)"),
+    ([(20.0, 30.0), (145.0, 165.0)], "; of these only the band at 145–165 km/h lies around a resonance peak of X "
+                                     "(155.0 km/h)"),
+    ([(200.0, 210.0)], "; it does not lie near a resonance peak of X"),
+    ([(20.0, 30.0), (200.0, 210.0)], "; no band lies near a resonance peak of X"),
+    ([(160.0, 170.0)], ", around a resonance peak of X (155.0 km/h)"),  # within one grid step of the band
+])
+def test_peaks_note_says_which_bands_hold_a_peak(bands, note):
+    assert claims.peaks_note(bands, [155.0, 77.5], 5.0, "X") == note
+
+
+def test_stiffening_phrase_follows_a_synthetic_resonance_bump():
+    """E = v / k_b, times a bump 1 + 4 exp(-((v - 150 km/h) / 15 km/h)^2) for the stiffest k_b: by hand the
+    stiffest exceeds the middle one at 130-170 km/h of the 10 km/h grid (at 120 and 180 km/h it does not)."""
+    kb, kmh = np.array([1.0, 2.0, 3.0]), SPEEDS_KMH[1:]
+    v, bump = kmh / 3.6, 1 + 4 * np.exp(-(((kmh - 150.0) / 15.0) ** 2))
+    grid = xr.DataArray(np.array([v / k * (bump if k == 3.0 else 1.0) for k in kb]),
+                        dims=("ballast_stiffness", "speed"), coords={"ballast_stiffness": kb, **_speed_coords(kmh)})
+    bands = measures.speed_bands(measures.stiffening_penalised(grid))
+    assert bands == [(130.0, 170.0)]
+    peaks = measures.peak_speeds(grid.sel(ballast_stiffness=3.0))[0] * 3.6
+    assert claims.stiffening_phrase(bands, peaks, 10.0, "the stiff track").startswith(
+        "a stiffer subgrade dissipates more over part of the range at 130–170 km/h, around a resonance peak of "
+        "the stiff track (15")
+    plain = grid.copy(data=np.array([v / k for k in kb]))
+    assert measures.speed_bands(measures.stiffening_penalised(plain)) == []
+    assert claims.stiffening_phrase([], peaks, 10.0) == ("at every speed of the grid a stiffer subgrade dissipates "
+                                                         "less, over the whole range of stiffnesses")

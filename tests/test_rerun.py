@@ -34,10 +34,7 @@ CI_RERUNS = {("energy", "doubled-ballast-damping"), ("stiffness", "stiff-ballast
              ("model", "wide-sleepers"), ("explorer", "soft-pad")}
 """Reruns of the default test run: each parameter set once, on the chapters that cost least."""
 FULL = os.environ.get("TRACKDEG_FULL_RERUNS") == "1"
-KNOWN_DEFECTS = {  # (chapter, parameter set): a defect of the chapter's prose, still open
-    ("energy", "doubled-ballast-damping"): "energy chapter: with no speed where a stiffer ballast dissipates more, "
-    "the glued kb_increase_kmh and penal_low_band are empty ('a softer subgrade dissipates more except at  km/h')",
-}
+KNOWN_DEFECTS: dict[tuple[str, str], str] = {}  # (chapter, parameter set): a defect of its prose, still open
 
 
 def _readme_example() -> tuple[str, str]:

@@ -369,3 +369,30 @@ def stiffening_penalised(grid: xr.DataArray, dim: str = "ballast_stiffness") -> 
     """
     inc = (grid.diff(dim) > 0).any(dim)
     return inc.assign_attrs(units="1", long_name=f"stiffening {dim} raises the data somewhere in its range")
+
+
+def speed_bands(mask: xr.DataArray, dim: str = "speed", kmh: str = "speed_kmh") -> list[tuple[float, float]]:
+    """The bands of consecutive grid speeds where ``mask`` holds, as (first, last) speed [km/h].
+
+    Parameters
+    ----------
+    mask : xarray.DataArray of bool
+        One-dimensional along ``dim`` (ascending speeds), e.g. :func:`stiffening_penalised`.
+    dim : str
+        The speed dimension.
+    kmh : str
+        The coordinate along ``dim`` holding the speed in km/h (default ``speed_kmh``).
+
+    Returns
+    -------
+    list of (float, float)
+        One (first, last) pair [km/h] per run of True values, in grid order; a run of one speed
+        gives a pair of equal speeds; empty when ``mask`` holds nowhere.
+    """
+    if mask.dims != (dim,):
+        raise ValueError(f"speed_bands needs a mask along {dim!r} only; got dims {mask.dims}")
+    held = np.asarray(mask.values, bool)
+    speeds = np.asarray(mask[kmh].values, float)
+    edges = np.diff(np.concatenate([[0], held.astype(int), [0]]))
+    starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1
+    return [(float(speeds[a]), float(speeds[b])) for a, b in zip(starts, stops)]

@@ -78,6 +78,90 @@ def except_phrase(speeds_kmh, everywhere: str = "at every speed of the grid") ->
     return everywhere if s.size == 0 else f"except at {listing(s)} km/h"
 
 
+def bands_phrase(bands, fmt: str = "{:.0f}", unit: str = "km/h", none: str = "no speed") -> str:
+    """"70–80 and 140–175 km/h" from (first, last) pairs, or ``none`` when there are no bands.
+
+    Parameters
+    ----------
+    bands : sequence of (float, float)
+        Bands, e.g. from :func:`trackdeg.paper.measures.speed_bands` [km/h].
+    fmt, unit : str
+        Format of a speed and the unit written once after the list.
+    none : str
+        The words when ``bands`` is empty.
+    """
+    if len(bands) == 0:
+        return none
+    return f"{listing([span(lo, hi, fmt) for lo, hi in bands], '{}')} {unit}".rstrip()
+
+
+def except_bands(bands, everywhere: str = "at every speed of the grid", **fmt) -> str:
+    """"except at 150–170 km/h", or ``everywhere`` when there are no bands (see :func:`bands_phrase`)."""
+    return everywhere if len(bands) == 0 else f"except at {bands_phrase(bands, **fmt)}"
+
+
+def near(band, points, tolerance: float) -> list[float]:
+    """The ``points`` inside ``band`` = (first, last), widened by ``tolerance`` on each side."""
+    lo, hi = band
+    return [float(p) for p in np.atleast_1d(np.asarray(points, float)) if lo - tolerance <= p <= hi + tolerance]
+
+
+def peaks_note(bands, peaks_kmh, tolerance_kmh: float, peaks_of: str) -> str:
+    """Whether each band holds one of the peaks, as a clause to append to a sentence naming the bands.
+
+    ", around a resonance peak of X (155.0 km/h)" (one band), ", each band around a resonance
+    peak of X (77.5 and 155.0 km/h)", "; of these only the band at 145–170 km/h lies around ...",
+    "; no band lies near a resonance peak of X" or "; it does not lie near ..."; empty without bands.
+
+    Parameters
+    ----------
+    bands : sequence of (float, float)
+        Speed bands [km/h] (:func:`trackdeg.paper.measures.speed_bands`).
+    peaks_kmh : array_like
+        Speeds of the resonance peaks [km/h].
+    tolerance_kmh : float
+        A peak counts as in a band when within this distance of it [km/h] (the grid's step:
+        the bands are sampled on a grid, the peaks refined between its points).
+    peaks_of : str
+        What the peaks belong to, in the words of the page.
+    """
+    if len(bands) == 0:
+        return ""
+    held = [near(b, peaks_kmh, tolerance_kmh) for b in bands]
+    with_peak = [b for b, h in zip(bands, held) if h]
+    peaks = sorted({p for h in held for p in h})
+    named = f"{peaks_of} ({listing(peaks, '{:.1f}')} km/h)" if peaks else peaks_of
+    if len(with_peak) == len(bands):
+        return f", {'each band ' if len(bands) > 1 else ''}around a resonance peak of {named}"
+    if with_peak:
+        one = len(with_peak) == 1
+        return (f"; of these only the band{'' if one else 's'} at {bands_phrase(with_peak)} "
+                f"lie{'s' if one else ''} around a resonance peak of {named}")
+    return f"; {'no band lies' if len(bands) > 1 else 'it does not lie'} near a resonance peak of {peaks_of}"
+
+
+def stiffening_phrase(bands, peaks_kmh, tolerance_kmh: float, peaks_of: str = "the resonance study") -> str:
+    """Where stiffening the subgrade raises the dissipation, and whether those bands hold resonance peaks.
+
+    A clause to follow "On the grid ... and": "at every speed of the grid a stiffer subgrade
+    dissipates less, over the whole range of stiffnesses", or "a stiffer subgrade dissipates
+    more over part of the range at 75–80 and 145–170 km/h" followed by :func:`peaks_note`.
+
+    Parameters
+    ----------
+    bands : sequence of (float, float)
+        Speeds [km/h] where a stiffer subgrade dissipates more somewhere in the range of
+        stiffnesses (:func:`trackdeg.paper.measures.speed_bands` of
+        :func:`trackdeg.paper.measures.stiffening_penalised`).
+    peaks_kmh, tolerance_kmh, peaks_of
+        As in :func:`peaks_note`.
+    """
+    if len(bands) == 0:
+        return "at every speed of the grid a stiffer subgrade dissipates less, over the whole range of stiffnesses"
+    return (f"a stiffer subgrade dissipates more over part of the range at {bands_phrase(bands)}"
+            + peaks_note(bands, peaks_kmh, tolerance_kmh, peaks_of))
+
+
 def summary(verdicts) -> str:
     """"all 20 agree" or "17 of 20 agree; rows 3, 5 and 9 differ" from a verdict column."""
     import pandas as pd
