@@ -25,6 +25,7 @@ from .words import (  # noqa: F401
     except_bands,
     except_phrase,
     listing,
+    near,
     peaks_note,
     share_word,
     signed_span,
