@@ -19,6 +19,7 @@ repository:
   branch: main
 
 html:
+  home_page_in_navbar: false
   use_repository_button: false
   use_issues_button: false
   use_edit_page_button: false
@@ -36,6 +37,8 @@ launch_buttons:
   thebe: false
 
 sphinx:
+  # merge `config` below into what jupyter-book derives (launch buttons, repository), do not replace it
+  recursive_update: true
   extra_extensions:
     - sphinx-mathjax-offline
     - sphinx.ext.autodoc

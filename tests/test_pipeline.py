@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
+import yaml
 
 from trackdeg import io as tio
 
@@ -357,6 +358,37 @@ def test_live_explorer_slider_redraws_the_figure(root, tmp_path):
     finally:
         kc.stop_channels()
         km.shutdown_kernel(now=True)
+
+
+def test_launch_buttons_need_the_repository_url(driver, root, monkeypatch):
+    """Without a URL the theme would fail the build on its launch buttons: they are left out, as on a rerun's page."""
+    for url in ("", "https://git.example.org/trackdeg"):  # no URL, or a host the theme cannot link to
+        monkeypatch.setattr(driver, "repository_url", lambda root=root, url=url: url)
+        assert "launch_buttons" not in driver.book_config(root)
+    monkeypatch.setattr(driver, "repository_url", lambda root=root: "https://github.com/example/trackdeg")
+    config = driver.book_config(root)
+    assert config["repository"]["url"] == "https://github.com/example/trackdeg" and config["launch_buttons"]
+    assert "launch_buttons" not in driver.book_config(root, launch=False)
+
+
+def test_launch_buttons_render_with_a_repository_url(driver, root, monkeypatch, tmp_path):
+    """The book's configuration draws Binder and Colab buttons on a notebook page (theme options merged)."""
+    monkeypatch.setattr(driver, "repository_url", lambda root=root: "https://github.com/example/trackdeg")
+    config = driver.book_config(root)
+    config["sphinx"]["config"]["html_static_path"] = []  # the page needs no static files of the book
+    (tmp_path / "_config.yml").write_text(yaml.safe_dump(config, sort_keys=False))
+    (tmp_path / "_toc.yml").write_text("format: jb-book\nroot: page\n")
+    cell = {"cell_type": "code", "id": "c1", "metadata": {}, "execution_count": 1, "outputs": [], "source": "1 + 1"}
+    (tmp_path / "page.ipynb").write_text(json.dumps({
+        "cells": [{"cell_type": "markdown", "id": "m1", "metadata": {}, "source": "# Page"}, cell], "nbformat": 4,
+        "nbformat_minor": 5, "metadata": {"kernelspec": {"name": "python3", "display_name": "Python 3"},
+                                          "language_info": {"name": "python"}}}))
+    proc = subprocess.run([str(Path(sys.executable).with_name("jupyter-book")), "build", str(tmp_path), "--builder",
+                           "html", "-W"], capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    page = (tmp_path / "_build" / "html" / "page.html").read_text()
+    assert "https://mybinder.org/v2/gh/example/trackdeg/main?urlpath=lab/tree/page.ipynb" in page
+    assert "https://colab.research.google.com/github/example/trackdeg/blob/main/page.ipynb" in page
 
 
 def test_project_kernel_and_lab_are_installed(root):

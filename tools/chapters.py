@@ -219,6 +219,24 @@ def set_repository(url: str, root: Path = ROOT) -> None:
         path.write_text(re.sub(r'(_repository = )\\"[^"\\]*\\"', rf'\1\\"{url}\\"', path.read_text()))
 
 
+LAUNCH_HOSTS = ("https://github.com/", "https://gitlab.com/", "https://bitbucket.org/")
+"""Hosts whose repositories the book theme can build launch buttons for."""
+
+
+def book_config(root: Path = ROOT, launch: bool = True) -> dict:
+    """The book's _config.yml with the repository URL; launch buttons only for a repository of LAUNCH_HOSTS.
+
+    The theme cannot draw launch buttons without such a repository (it fails the build), so they are
+    left out rather than drawn broken; a rerun's page (``launch=False``) shows the user's numbers,
+    which no launch button would open.
+    """
+    config = yaml.safe_load((root / "_config.yml").read_text())
+    config.setdefault("repository", {})["url"] = url = repository_url(root)
+    if not (url.startswith(LAUNCH_HOSTS) and launch):
+        config.pop("launch_buttons", None)
+    return config
+
+
 def stage(root: Path = ROOT, staging: Path = STAGE) -> None:
     """Copy the book's configuration (with the repository URL) and non-notebook pages into ``staging``."""
     pages = [p.relative_to(root) for p in (root / "book").rglob("*")
@@ -226,9 +244,7 @@ def stage(root: Path = ROOT, staging: Path = STAGE) -> None:
     for name in [Path("_toc.yml"), *pages]:
         (staging / name).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(root / name, staging / name)
-    config = yaml.safe_load((root / "_config.yml").read_text())
-    config.setdefault("repository", {})["url"] = repository_url(root)
-    (staging / "_config.yml").write_text(yaml.safe_dump(config, sort_keys=False))
+    (staging / "_config.yml").write_text(yaml.safe_dump(book_config(root), sort_keys=False))
 
 
 def run(name: str, toc: Path = TOC, staging: Path = STAGE, results: Path = RESULTS, log=print) -> float:
@@ -272,7 +288,7 @@ def render(notebook: Path, folder: Path, root: Path = ROOT, log=print) -> Path:
     """Build an HTML page of an executed notebook into ``folder``: a one-chapter book with the book's _config.yml."""
     log(f"chapter {notebook.stem}: rendering the page")
     with tempfile.TemporaryDirectory(prefix="trackdeg-page-") as tmp:
-        shutil.copy2(root / "_config.yml", Path(tmp) / "_config.yml")
+        (Path(tmp) / "_config.yml").write_text(yaml.safe_dump(book_config(root, launch=False), sort_keys=False))
         shutil.copy2(notebook, Path(tmp) / notebook.name)
         (Path(tmp) / "_toc.yml").write_text(f"format: jb-book\nroot: {notebook.stem}\n")
         proc = subprocess.run([str(Path(sys.executable).with_name("jupyter-book")), "build", tmp, "--builder",
