@@ -92,9 +92,12 @@ chapter: export CHAPTER_OUT := $(value OUT)
 chapter: $(VENV_STAMP)
 	$(PY) tools/chapters.py rerun
 
+# kernels talk to JupyterLab over IPC sockets in Jupyter's runtime folder, not over TCP (which makes
+# every kernel warn that it runs "over TCP without encryption")
 lab: $(VENV_STAMP)
 	$(VENV)/bin/jupyter-lab --notebook-dir=book \
-	  --MappingKernelManager.default_kernel_name=trackdeg --ServerApp.open_browser=True
+	  --MappingKernelManager.default_kernel_name=trackdeg --ServerApp.open_browser=True \
+	  --KernelManager.transport=ipc --KernelManager.ip="$$($(VENV)/bin/jupyter --runtime-dir)/kernel-ipc"
 
 clean:
 	rm -rf $(BUILD) results .pytest_cache *.egg-info
