@@ -332,5 +332,5 @@ def test_stiffening_phrase_follows_a_synthetic_resonance_bump():
         "the stiff track (15")
     plain = grid.copy(data=np.array([v / k for k in kb]))
     assert measures.speed_bands(measures.stiffening_penalised(plain)) == []
-    assert claims.stiffening_phrase([], peaks, 10.0) == ("at every speed of the grid a stiffer subgrade dissipates "
-                                                         "less, over the whole range of stiffnesses")
+    assert claims.stiffening_phrase([], peaks, 10.0) == ("at every speed a stiffer subgrade dissipates less, over the "
+                                                         "whole range of stiffnesses")

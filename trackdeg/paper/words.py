@@ -143,8 +143,8 @@ def peaks_note(bands, peaks_kmh, tolerance_kmh: float, peaks_of: str) -> str:
 def stiffening_phrase(bands, peaks_kmh, tolerance_kmh: float, peaks_of: str = "the resonance study") -> str:
     """Where stiffening the subgrade raises the dissipation, and whether those bands hold resonance peaks.
 
-    A clause to follow "On the grid ... and": "at every speed of the grid a stiffer subgrade
-    dissipates less, over the whole range of stiffnesses", or "a stiffer subgrade dissipates
+    A clause to follow "On the grid ... and": "at every speed a stiffer subgrade dissipates
+    less, over the whole range of stiffnesses", or "a stiffer subgrade dissipates
     more over part of the range at 75–80 and 145–170 km/h" followed by :func:`peaks_note`.
 
     Parameters
@@ -157,7 +157,7 @@ def stiffening_phrase(bands, peaks_kmh, tolerance_kmh: float, peaks_of: str = "t
         As in :func:`peaks_note`.
     """
     if len(bands) == 0:
-        return "at every speed of the grid a stiffer subgrade dissipates less, over the whole range of stiffnesses"
+        return "at every speed a stiffer subgrade dissipates less, over the whole range of stiffnesses"
     return (f"a stiffer subgrade dissipates more over part of the range at {bands_phrase(bands)}"
             + peaks_note(bands, peaks_kmh, tolerance_kmh, peaks_of))
 
