@@ -334,3 +334,23 @@ def test_stiffening_phrase_follows_a_synthetic_resonance_bump():
     assert measures.speed_bands(measures.stiffening_penalised(plain)) == []
     assert claims.stiffening_phrase([], peaks, 10.0) == ("at every speed a stiffer subgrade dissipates less, over the "
                                                          "whole range of stiffnesses")
+
+
+def test_peaks_sentence_names_the_peaks_found_and_never_a_missing_one():
+    two = claims.peaks_sentence([155.3, 77.6], [8.0, 1.0], [157.4, 80.5])
+    assert two == ("The computed curve peaks at 155.3 km/h and 77.6 km/h (the parabola-refined maxima of the sweep "
+                   "grid give 157.4 and 80.5 km/h); the main peak is 8 times higher than the second one")
+    assert claims.peaks_sentence([107.3], [2.0], [106.9]) == (
+        "The computed curve has one peak in this window, at 107.3 km/h (the sweep grid has one, at 106.9 km/h)")
+    assert claims.peaks_sentence([], [], []) == "The computed curve has no peak in this window"
+    assert "nan" not in claims.peaks_sentence([107.3], [2.0], []).lower()
+
+
+@pytest.mark.parametrize("main,second,start", [
+    (155.0, 78.0, "Both lie inside"),
+    (155.0, 90.0, "The main peak lies inside the band spanned by the midspan and above-sleeper predictions of its "
+                  "harmonic, the second peak outside"),
+    (170.0, 78.0, "The second peak lies inside"), (170.0, 90.0, "Neither peak lies inside"),
+    (155.0, float("nan"), "The main peak lies inside the band"), (170.0, float("nan"), "The main peak lies outside")])
+def test_in_bands_phrase_judges_each_peak_against_its_band(main, second, start):
+    assert claims.in_bands_phrase(main, second, (150.0, 160.0), (75.0, 80.0)).startswith(start)

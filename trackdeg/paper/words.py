@@ -162,6 +162,62 @@ def stiffening_phrase(bands, peaks_kmh, tolerance_kmh: float, peaks_of: str = "t
             + peaks_note(bands, peaks_kmh, tolerance_kmh, peaks_of))
 
 
+def peaks_sentence(peaks_kmh, heights, grid_peaks_kmh, fmt: str = "{:.1f}") -> str:
+    """The two highest peaks of a finely sampled curve in words, beside those of the coarse sweep grid.
+
+    "The computed curve peaks at 155.3 km/h and 77.6 km/h (the parabola-refined maxima of the sweep
+    grid give 157.4 and 80.5 km/h); the main peak is 8 times higher than the second one", or with
+    one peak "The computed curve has one peak in this window, at 107.3 km/h (...)".
+
+    Parameters
+    ----------
+    peaks_kmh, heights : array_like
+        Speeds [km/h] and heights of the fine curve's peaks, highest first
+        (:func:`trackdeg.paper.measures.peak_speeds`).
+    grid_peaks_kmh : array_like
+        Speeds of the coarse curve's peaks [km/h], highest first.
+    fmt : str
+        Format of a speed.
+    """
+    fine, grid = list(np.asarray(peaks_kmh, float)[:2]), list(np.asarray(grid_peaks_kmh, float)[:2])
+    if not fine:
+        return "The computed curve has no peak in this window"
+    on_grid = (f"the parabola-refined maxima of the sweep grid give {listing(grid, fmt)} km/h" if len(grid) > 1
+               else f"the sweep grid has one, at {fmt.format(grid[0])} km/h" if grid else "the sweep grid has none")
+    if len(fine) == 1:
+        return f"The computed curve has one peak in this window, at {fmt.format(fine[0])} km/h ({on_grid})"
+    return (f"The computed curve peaks at {fmt.format(fine[0])} km/h and {fmt.format(fine[1])} km/h ({on_grid}); "
+            f"the main peak is {heights[0] / heights[1]:.0f} times higher than the second one")
+
+
+def in_bands_phrase(main_kmh: float, second_kmh: float, main_band, second_band) -> str:
+    """Whether the main and the second peak lie in the speed bands their harmonics predict.
+
+    "Both lie inside the bands spanned by the midspan and above-sleeper predictions, as expected
+    ...", "The main peak lies inside ..., the second peak outside its band", "Neither peak lies
+    inside ..."; with no second peak (NaN) only the main one is judged.
+
+    Parameters
+    ----------
+    main_kmh, second_kmh : float
+        Speeds of the peaks [km/h]; ``second_kmh`` NaN when there is none.
+    main_band, second_band : (float, float)
+        (low, high) predicted speeds [km/h] of the harmonics m = 1 and m = 2.
+    """
+    where = "the band spanned by the midspan and above-sleeper predictions of its harmonic"
+    main = main_band[0] <= main_kmh <= main_band[1]
+    if not math.isfinite(second_kmh):
+        return f"The main peak lies {'inside' if main else 'outside'} {where}"
+    second = second_band[0] <= second_kmh <= second_band[1]
+    if main and second:
+        return ("Both lie inside the bands spanned by the midspan and above-sleeper predictions, as expected "
+                "for a wheel that sees the support stiffness vary along the bay")
+    if main or second:
+        return (f"The {'main' if main else 'second'} peak lies inside {where}, the "
+                f"{'second' if main else 'main'} peak outside its band")
+    return f"Neither peak lies inside {where}"
+
+
 def summary(verdicts) -> str:
     """"all 20 agree" or "17 of 20 agree; rows 3, 5 and 9 differ" from a verdict column."""
     import pandas as pd
