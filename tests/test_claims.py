@@ -354,3 +354,13 @@ def test_peaks_sentence_names_the_peaks_found_and_never_a_missing_one():
     (155.0, float("nan"), "The main peak lies inside the band"), (170.0, float("nan"), "The main peak lies outside")])
 def test_in_bands_phrase_judges_each_peak_against_its_band(main, second, start):
     assert claims.in_bands_phrase(main, second, (150.0, 160.0), (75.0, 80.0)).startswith(start)
+
+
+def test_negligible_phrase_follows_each_value_against_the_threshold():
+    names = ("the unsprung mass", "the sleeper mass", "the pad damping")
+    assert claims.negligible_phrase(dict(zip(names, (0.03, 0.04, 0.005))), 0.1) == (
+        "The unsprung mass, the sleeper mass and the pad damping are negligible")
+    assert claims.negligible_phrase(dict(zip(names, (0.13, 0.04, 0.26))), 0.1) == (
+        "Of the unsprung mass, the sleeper mass and the pad damping only the sleeper mass is negligible")
+    assert claims.negligible_phrase(dict(zip(names, (0.2, 0.3, 0.4))), 0.1) == (
+        "None of the unsprung mass, the sleeper mass and the pad damping is negligible")

@@ -27,6 +27,7 @@ from .words import (  # noqa: F401
     in_bands_phrase,
     listing,
     near,
+    negligible_phrase,
     peaks_note,
     peaks_sentence,
     share_word,

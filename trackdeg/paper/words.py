@@ -218,6 +218,30 @@ def in_bands_phrase(main_kmh: float, second_kmh: float, main_band, second_band) 
     return f"Neither peak lies inside {where}"
 
 
+def negligible_phrase(relative: dict, threshold: float) -> str:
+    """Which of some parameters are negligible: each one's largest relative effect against ``threshold``.
+
+    "The unsprung mass, the sleeper mass and the pad damping are negligible", "Of the unsprung
+    mass, the sleeper mass and the pad damping only the sleeper mass is negligible" or "None of
+    ... is negligible".
+
+    Parameters
+    ----------
+    relative : dict
+        Name in words -> largest effect relative to the reference [1].
+    threshold : float
+        Largest relative effect of a negligible parameter [1].
+    """
+    names = list(relative)
+    small = [n for n in names if relative[n] < threshold]
+    everyone = listing(names, "{}")
+    if len(small) == len(names):
+        return f"{everyone[0].upper()}{everyone[1:]} {'are' if len(names) > 1 else 'is'} negligible"
+    if small:
+        return f"Of {everyone} only {listing(small, '{}')} {'is' if len(small) == 1 else 'are'} negligible"
+    return f"None of {everyone} is negligible"
+
+
 def summary(verdicts) -> str:
     """"all 20 agree" or "17 of 20 agree; rows 3, 5 and 9 differ" from a verdict column."""
     import pandas as pd
