@@ -371,3 +371,82 @@ def test_level_effects_frame_has_one_row_per_parameter_and_speed_with_signed_val
     frame = tables.level_effects_frame(effects, {"e": "E"})
     assert frame.to_dict("list") == {"parameter": ["$k_b$", "$k_b$"], "speed (km/h)": ["100", "250"],
                                      "E": ["+0.50", "-1.25"]}
+
+
+def test_speed_bands_are_the_runs_of_the_mask_with_their_end_speeds():
+    kmh = np.arange(10.0, 71.0, 10.0)
+    mask = xr.DataArray([True, True, False, True, False, False, True], dims="speed", coords=_speed_coords(kmh))
+    assert measures.speed_bands(mask) == [(10.0, 20.0), (40.0, 40.0), (70.0, 70.0)]
+    assert measures.speed_bands(mask & False) == []
+    with pytest.raises(ValueError, match="along 'speed' only"):
+        measures.speed_bands(xr.DataArray([[True]], dims=("level", "speed")))
+
+
+def test_bands_phrase_never_prints_an_empty_or_degenerate_range():
+    assert claims.bands_phrase([(10.0, 20.0), (40.0, 40.0), (70.0, 70.0)]) == "10–20, 40 and 70 km/h"
+    assert claims.bands_phrase([]) == "no speed"
+    assert claims.except_bands([]) == "at every speed of the grid"
+    assert claims.except_bands([(150.0, 170.0)]) == "except at 150–170 km/h"
+
+
+@pytest.mark.parametrize("bands,note", [
+    ([], ""),
+    ([(145.0, 165.0)], ", around a resonance peak of X (155.0 km/h)"),
+    ([(75.0, 80.0), (145.0, 165.0)], ", each band around a resonance peak of X (77.5 and 155.0 km/h)"),
+    ([(20.0, 30.0), (145.0, 165.0)], "; of these only the band at 145–165 km/h lies around a resonance peak of X "
+                                     "(155.0 km/h)"),
+    ([(200.0, 210.0)], "; it does not lie near a resonance peak of X"),
+    ([(20.0, 30.0), (200.0, 210.0)], "; no band lies near a resonance peak of X"),
+    ([(160.0, 170.0)], ", around a resonance peak of X (155.0 km/h)"),  # within one grid step of the band
+])
+def test_peaks_note_says_which_bands_hold_a_peak(bands, note):
+    assert claims.peaks_note(bands, [155.0, 77.5], 5.0, "X") == note
+
+
+def test_stiffening_phrase_follows_a_synthetic_resonance_bump():
+    """E = v / k_b, times a bump 1 + 4 exp(-((v - 150 km/h) / 15 km/h)^2) for the stiffest k_b: by hand the
+    stiffest exceeds the middle one at 130-170 km/h of the 10 km/h grid (at 120 and 180 km/h it does not)."""
+    kb, kmh = np.array([1.0, 2.0, 3.0]), SPEEDS_KMH[1:]
+    v, bump = kmh / 3.6, 1 + 4 * np.exp(-(((kmh - 150.0) / 15.0) ** 2))
+    grid = xr.DataArray(np.array([v / k * (bump if k == 3.0 else 1.0) for k in kb]),
+                        dims=("ballast_stiffness", "speed"), coords={"ballast_stiffness": kb, **_speed_coords(kmh)})
+    bands = measures.speed_bands(measures.stiffening_penalised(grid))
+    assert bands == [(130.0, 170.0)]
+    peaks = measures.peak_speeds(grid.sel(ballast_stiffness=3.0))[0] * 3.6
+    assert claims.stiffening_phrase(bands, peaks, 10.0, "the stiff track").startswith(
+        "a stiffer subgrade dissipates more over part of the range at 130–170 km/h, around a resonance peak of "
+        "the stiff track (15")
+    plain = grid.copy(data=np.array([v / k for k in kb]))
+    assert measures.speed_bands(measures.stiffening_penalised(plain)) == []
+    assert claims.stiffening_phrase([], peaks, 10.0) == ("at every speed a stiffer subgrade dissipates less, over the "
+                                                         "whole range of stiffnesses")
+
+
+def test_peaks_sentence_names_the_peaks_found_and_never_a_missing_one():
+    two = claims.peaks_sentence([155.3, 77.6], [8.0, 1.0], [157.4, 80.5])
+    assert two == ("The computed curve peaks at 155.3 km/h and 77.6 km/h (the parabola-refined maxima of the sweep "
+                   "grid give 157.4 and 80.5 km/h); the main peak is 8 times higher than the second one")
+    assert claims.peaks_sentence([107.3], [2.0], [106.9]) == (
+        "The computed curve has one peak in this window, at 107.3 km/h (the sweep grid has one, at 106.9 km/h)")
+    assert claims.peaks_sentence([], [], []) == "The computed curve has no peak in this window"
+    assert "nan" not in claims.peaks_sentence([107.3], [2.0], []).lower()
+
+
+@pytest.mark.parametrize("main,second,start", [
+    (155.0, 78.0, "Both lie inside"),
+    (155.0, 90.0, "The main peak lies inside the band spanned by the midspan and above-sleeper predictions of its "
+                  "harmonic, the second peak outside"),
+    (170.0, 78.0, "The second peak lies inside"), (170.0, 90.0, "Neither peak lies inside"),
+    (155.0, float("nan"), "The main peak lies inside the band"), (170.0, float("nan"), "The main peak lies outside")])
+def test_in_bands_phrase_judges_each_peak_against_its_band(main, second, start):
+    assert claims.in_bands_phrase(main, second, (150.0, 160.0), (75.0, 80.0)).startswith(start)
+
+
+def test_negligible_phrase_follows_each_value_against_the_threshold():
+    names = ("the unsprung mass", "the sleeper mass", "the pad damping")
+    assert claims.negligible_phrase(dict(zip(names, (0.03, 0.04, 0.005))), 0.1) == (
+        "The unsprung mass, the sleeper mass and the pad damping are negligible")
+    assert claims.negligible_phrase(dict(zip(names, (0.13, 0.04, 0.26))), 0.1) == (
+        "Of the unsprung mass, the sleeper mass and the pad damping only the sleeper mass is negligible")
+    assert claims.negligible_phrase(dict(zip(names, (0.2, 0.3, 0.4))), 0.1) == (
+        "None of the unsprung mass, the sleeper mass and the pad damping is negligible")

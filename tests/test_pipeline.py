@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
+import yaml
 
 from trackdeg import io as tio
 
@@ -308,14 +309,86 @@ def test_reserved_part_dimension_is_refused(tmp_path):
         tio.save_results(ds, tmp_path / "bad.nc")
 
 
-@pytest.mark.skip(reason="executing explorer_live.ipynb under papermill hung (kernel idle after the widget cell); "
-                  "not yet understood, so it is not run where it would stall the suite")
-def test_live_explorer_runs_against_the_model(driver, root, tmp_path):
+def _live_explorer(driver, root, tmp_path) -> Path:
     chapter = driver.Chapter("explorer_live", "book/explorer_live", root / "book" / "explorer_live.ipynb")
-    driver.execute(chapter, tmp_path / "live.ipynb", tmp_path, {"speed_step_kmh": 40.0})
-    outputs = [o for c in json.loads((tmp_path / "live.ipynb").read_text())["cells"] for o in c.get("outputs", [])]
-    assert any("application/vnd.jupyter.widget-view+json" in o.get("data", {}) for o in outputs), "no widgets"
+    driver.execute(chapter, tmp_path / "live.ipynb", tmp_path, {"speed_step_kmh": 40.0}, cell_timeout=120)
+    return tmp_path / "live.ipynb"
+
+
+def test_live_explorer_runs_headless_against_the_model(driver, root, tmp_path):
+    """papermill runs the widget notebook to the end (it hung while the figure sat in an Output widget)."""
+    outputs = [o for c in json.loads(_live_explorer(driver, root, tmp_path).read_text())["cells"]
+               for o in c.get("outputs", [])]
     assert not any(o.get("output_type") == "error" for o in outputs)
+    assert any("application/vnd.jupyter.widget-view+json" in o.get("data", {}) for o in outputs), "no sliders"
+    assert len([o for o in outputs if "image/png" in o.get("data", {})]) == 1, "not one figure"
+
+
+def test_live_explorer_slider_redraws_the_figure(root, tmp_path):
+    """A front end's slider update (a comm message, as JupyterLab sends it) replaces the figure by a new one."""
+    from jupyter_client.manager import KernelManager
+
+    cells = json.loads((root / "book" / "explorer_live.ipynb").read_text())["cells"]
+    code = ["".join(c["source"]) for c in cells if c["cell_type"] == "code"]
+    code.insert(code.index(next(c for c in code if "speed_step_kmh =" in c)) + 1, "speed_step_kmh = 40.0")
+    km = KernelManager(kernel_name="trackdeg", transport="ipc", ip=str(tmp_path / "kernel"))
+    km.start_kernel(cwd=str(tmp_path))
+    kc = km.client()
+    kc.start_channels()
+    try:
+        kc.wait_for_ready(timeout=60)
+        shown = []
+        for source in code:
+            reply = kc.execute_interactive(source, timeout=120, output_hook=shown.append)
+            assert reply["content"]["status"] == "ok", reply["content"]
+        before = [m["content"]["data"]["image/png"] for m in shown if "image/png" in m["content"].get("data", {})]
+        assert len(before) == 1
+        found = []
+        kc.execute_interactive('print(sliders["ballast_mn"].model_id, shown.display_id)', timeout=60,
+                               output_hook=lambda msg: found.append(msg["content"].get("text", "")))
+        model_id, display_id = "".join(found).split()
+        state = {"method": "update", "state": {"value": 150.0}, "buffer_paths": []}
+        kc.shell_channel.send(kc.session.msg("comm_msg", {"comm_id": model_id, "data": state}))
+        while True:
+            msg = kc.get_iopub_msg(timeout=120)
+            if msg["msg_type"] == "update_display_data":
+                break
+        assert msg["content"]["transient"]["display_id"] == display_id
+        assert msg["content"]["data"]["image/png"] not in ("", before[0])
+    finally:
+        kc.stop_channels()
+        km.shutdown_kernel(now=True)
+
+
+def test_launch_buttons_need_the_repository_url(driver, root, monkeypatch):
+    """Without a URL the theme would fail the build on its launch buttons: they are left out, as on a rerun's page."""
+    for url in ("", "https://git.example.org/trackdeg"):  # no URL, or a host the theme cannot link to
+        monkeypatch.setattr(driver, "repository_url", lambda root=root, url=url: url)
+        assert "launch_buttons" not in driver.book_config(root)
+    monkeypatch.setattr(driver, "repository_url", lambda root=root: "https://github.com/example/trackdeg")
+    config = driver.book_config(root)
+    assert config["repository"]["url"] == "https://github.com/example/trackdeg" and config["launch_buttons"]
+    assert "launch_buttons" not in driver.book_config(root, launch=False)
+
+
+def test_launch_buttons_render_with_a_repository_url(driver, root, monkeypatch, tmp_path):
+    """The book's configuration draws Binder and Colab buttons on a notebook page (theme options merged)."""
+    monkeypatch.setattr(driver, "repository_url", lambda root=root: "https://github.com/example/trackdeg")
+    config = driver.book_config(root)
+    config["sphinx"]["config"]["html_static_path"] = []  # the page needs no static files of the book
+    (tmp_path / "_config.yml").write_text(yaml.safe_dump(config, sort_keys=False))
+    (tmp_path / "_toc.yml").write_text("format: jb-book\nroot: page\n")
+    cell = {"cell_type": "code", "id": "c1", "metadata": {}, "execution_count": 1, "outputs": [], "source": "1 + 1"}
+    (tmp_path / "page.ipynb").write_text(json.dumps({
+        "cells": [{"cell_type": "markdown", "id": "m1", "metadata": {}, "source": "# Page"}, cell], "nbformat": 4,
+        "nbformat_minor": 5, "metadata": {"kernelspec": {"name": "python3", "display_name": "Python 3"},
+                                          "language_info": {"name": "python"}}}))
+    proc = subprocess.run([str(Path(sys.executable).with_name("jupyter-book")), "build", str(tmp_path), "--builder",
+                           "html", "-W"], capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    page = (tmp_path / "_build" / "html" / "page.html").read_text()
+    assert "https://mybinder.org/v2/gh/example/trackdeg/main?urlpath=lab/tree/page.ipynb" in page
+    assert "https://colab.research.google.com/github/example/trackdeg/blob/main/page.ipynb" in page
 
 
 def test_project_kernel_and_lab_are_installed(root):

@@ -260,8 +260,12 @@ def check_knobs(chapter: Chapter, checked: dict, defaults: dict) -> None:
             raise DriverError(f"chapter {chapter.name}: {exc}") from None
 
 
-def execute(chapter: Chapter, output: Path, cwd: Path, parameters: dict, svg: bool = False) -> float:
-    """Execute ``chapter`` into ``output`` (else ``<name>.failed.ipynb``) over IPC, not TCP; seconds."""
+def execute(chapter: Chapter, output: Path, cwd: Path, parameters: dict, svg: bool = False,
+            cell_timeout: int | None = None) -> float:
+    """Execute ``chapter`` into ``output`` (else ``<name>.failed.ipynb``) over IPC, not TCP; seconds.
+
+    ``cell_timeout`` [s] bounds each cell (default: none, a chapter's sweep may take minutes).
+    """
     import papermill
     import traitlets
     from jupyter_client.kernelspec import KernelSpecManager
@@ -282,7 +286,8 @@ def execute(chapter: Chapter, output: Path, cwd: Path, parameters: dict, svg: bo
     start = time.perf_counter()
     try:
         papermill.execute_notebook(str(chapter.path), str(partial), parameters=parameters, kernel_name=kernel,
-                                   cwd=str(cwd), progress_bar=False, kernel_manager_class=IPCKernelManager)
+                                   cwd=str(cwd), progress_bar=False, kernel_manager_class=IPCKernelManager,
+                                   execution_timeout=cell_timeout)
     except PapermillExecutionError as exc:
         failed = output.with_name(f"{chapter.name}.failed.ipynb")
         os.replace(partial, failed)
@@ -318,6 +323,24 @@ def set_repository(url: str, root: Path = ROOT) -> None:
         path.write_text(re.sub(r'(_repository = )\\"[^"\\]*\\"', rf'\1\\"{url}\\"', path.read_text()))
 
 
+LAUNCH_HOSTS = ("https://github.com/", "https://gitlab.com/", "https://bitbucket.org/")
+"""Hosts whose repositories the book theme can build launch buttons for."""
+
+
+def book_config(root: Path = ROOT, launch: bool = True) -> dict:
+    """The book's _config.yml with the repository URL; launch buttons only for a repository of LAUNCH_HOSTS.
+
+    The theme cannot draw launch buttons without such a repository (it fails the build), so they are
+    left out rather than drawn broken; a rerun's page (``launch=False``) shows the user's numbers,
+    which no launch button would open.
+    """
+    config = yaml.safe_load((root / "_config.yml").read_text())
+    config.setdefault("repository", {})["url"] = url = repository_url(root)
+    if not (url.startswith(LAUNCH_HOSTS) and launch):
+        config.pop("launch_buttons", None)
+    return config
+
+
 def stage(root: Path = ROOT, staging: Path = STAGE) -> None:
     """Copy the book's configuration (with the repository URL) and non-notebook pages into ``staging``."""
     pages = [p.relative_to(root) for p in (root / "book").rglob("*")
@@ -325,9 +348,7 @@ def stage(root: Path = ROOT, staging: Path = STAGE) -> None:
     for name in [Path("_toc.yml"), *pages]:
         (staging / name).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(root / name, staging / name)
-    config = yaml.safe_load((root / "_config.yml").read_text())
-    config.setdefault("repository", {})["url"] = repository_url(root)
-    (staging / "_config.yml").write_text(yaml.safe_dump(config, sort_keys=False))
+    (staging / "_config.yml").write_text(yaml.safe_dump(book_config(root), sort_keys=False))
 
 
 def run(name: str, toc: Path = TOC, staging: Path = STAGE, results: Path = RESULTS, log=print) -> float:
@@ -371,7 +392,7 @@ def render(notebook: Path, folder: Path, root: Path = ROOT, log=print) -> Path:
     """Build an HTML page of an executed notebook into ``folder``: a one-chapter book with the book's _config.yml."""
     log(f"chapter {notebook.stem}: rendering the page")
     with tempfile.TemporaryDirectory(prefix="trackdeg-page-") as tmp:
-        shutil.copy2(root / "_config.yml", Path(tmp) / "_config.yml")
+        (Path(tmp) / "_config.yml").write_text(yaml.safe_dump(book_config(root, launch=False), sort_keys=False))
         shutil.copy2(notebook, Path(tmp) / notebook.name)
         (Path(tmp) / "_toc.yml").write_text(f"format: jb-book\nroot: {notebook.stem}\n")
         proc = subprocess.run([str(Path(sys.executable).with_name("jupyter-book")), "build", tmp, "--builder",

@@ -106,6 +106,170 @@ def except_phrase(speeds_kmh, everywhere: str = "at every speed of the grid") ->
     return everywhere if s.size == 0 else f"except at {listing(s)} km/h"
 
 
+def bands_phrase(bands, fmt: str = "{:.0f}", unit: str = "km/h", none: str = "no speed") -> str:
+    """"70–80 and 140–175 km/h" from (first, last) pairs, or ``none`` when there are no bands.
+
+    Parameters
+    ----------
+    bands : sequence of (float, float)
+        Bands, e.g. from :func:`trackdeg.paper.measures.speed_bands` [km/h].
+    fmt, unit : str
+        Format of a speed and the unit written once after the list.
+    none : str
+        The words when ``bands`` is empty.
+    """
+    if len(bands) == 0:
+        return none
+    return f"{listing([span(lo, hi, fmt) for lo, hi in bands], '{}')} {unit}".rstrip()
+
+
+def except_bands(bands, everywhere: str = "at every speed of the grid", **fmt) -> str:
+    """"except at 150–170 km/h", or ``everywhere`` when there are no bands (see :func:`bands_phrase`)."""
+    return everywhere if len(bands) == 0 else f"except at {bands_phrase(bands, **fmt)}"
+
+
+def near(band, points, tolerance: float) -> list[float]:
+    """The ``points`` inside ``band`` = (first, last), widened by ``tolerance`` on each side."""
+    lo, hi = band
+    return [float(p) for p in np.atleast_1d(np.asarray(points, float)) if lo - tolerance <= p <= hi + tolerance]
+
+
+def peaks_note(bands, peaks_kmh, tolerance_kmh: float, peaks_of: str) -> str:
+    """Whether each band holds one of the peaks, as a clause to append to a sentence naming the bands.
+
+    ", around a resonance peak of X (155.0 km/h)" (one band), ", each band around a resonance
+    peak of X (77.5 and 155.0 km/h)", "; of these only the band at 145–170 km/h lies around ...",
+    "; no band lies near a resonance peak of X" or "; it does not lie near ..."; empty without bands.
+
+    Parameters
+    ----------
+    bands : sequence of (float, float)
+        Speed bands [km/h] (:func:`trackdeg.paper.measures.speed_bands`).
+    peaks_kmh : array_like
+        Speeds of the resonance peaks [km/h].
+    tolerance_kmh : float
+        A peak counts as in a band when within this distance of it [km/h] (the grid's step:
+        the bands are sampled on a grid, the peaks refined between its points).
+    peaks_of : str
+        What the peaks belong to, in the words of the page.
+    """
+    if len(bands) == 0:
+        return ""
+    held = [near(b, peaks_kmh, tolerance_kmh) for b in bands]
+    with_peak = [b for b, h in zip(bands, held) if h]
+    peaks = sorted({p for h in held for p in h})
+    named = f"{peaks_of} ({listing(peaks, '{:.1f}')} km/h)" if peaks else peaks_of
+    if len(with_peak) == len(bands):
+        return f", {'each band ' if len(bands) > 1 else ''}around a resonance peak of {named}"
+    if with_peak:
+        one = len(with_peak) == 1
+        return (f"; of these only the band{'' if one else 's'} at {bands_phrase(with_peak)} "
+                f"lie{'s' if one else ''} around a resonance peak of {named}")
+    return f"; {'no band lies' if len(bands) > 1 else 'it does not lie'} near a resonance peak of {peaks_of}"
+
+
+def stiffening_phrase(bands, peaks_kmh, tolerance_kmh: float, peaks_of: str = "the resonance study") -> str:
+    """Where stiffening the subgrade raises the dissipation, and whether those bands hold resonance peaks.
+
+    A clause to follow "On the grid ... and": "at every speed a stiffer subgrade dissipates
+    less, over the whole range of stiffnesses", or "a stiffer subgrade dissipates
+    more over part of the range at 75–80 and 145–170 km/h" followed by :func:`peaks_note`.
+
+    Parameters
+    ----------
+    bands : sequence of (float, float)
+        Speeds [km/h] where a stiffer subgrade dissipates more somewhere in the range of
+        stiffnesses (:func:`trackdeg.paper.measures.speed_bands` of
+        :func:`trackdeg.paper.measures.stiffening_penalised`).
+    peaks_kmh, tolerance_kmh, peaks_of
+        As in :func:`peaks_note`.
+    """
+    if len(bands) == 0:
+        return "at every speed a stiffer subgrade dissipates less, over the whole range of stiffnesses"
+    return (f"a stiffer subgrade dissipates more over part of the range at {bands_phrase(bands)}"
+            + peaks_note(bands, peaks_kmh, tolerance_kmh, peaks_of))
+
+
+def peaks_sentence(peaks_kmh, heights, grid_peaks_kmh, fmt: str = "{:.1f}") -> str:
+    """The two highest peaks of a finely sampled curve in words, beside those of the coarse sweep grid.
+
+    "The computed curve peaks at 155.3 km/h and 77.6 km/h (the parabola-refined maxima of the sweep
+    grid give 157.4 and 80.5 km/h); the main peak is 8 times higher than the second one", or with
+    one peak "The computed curve has one peak in this window, at 107.3 km/h (...)".
+
+    Parameters
+    ----------
+    peaks_kmh, heights : array_like
+        Speeds [km/h] and heights of the fine curve's peaks, highest first
+        (:func:`trackdeg.paper.measures.peak_speeds`).
+    grid_peaks_kmh : array_like
+        Speeds of the coarse curve's peaks [km/h], highest first.
+    fmt : str
+        Format of a speed.
+    """
+    fine, grid = list(np.asarray(peaks_kmh, float)[:2]), list(np.asarray(grid_peaks_kmh, float)[:2])
+    if not fine:
+        return "The computed curve has no peak in this window"
+    on_grid = (f"the parabola-refined maxima of the sweep grid give {listing(grid, fmt)} km/h" if len(grid) > 1
+               else f"the sweep grid has one, at {fmt.format(grid[0])} km/h" if grid else "the sweep grid has none")
+    if len(fine) == 1:
+        return f"The computed curve has one peak in this window, at {fmt.format(fine[0])} km/h ({on_grid})"
+    return (f"The computed curve peaks at {fmt.format(fine[0])} km/h and {fmt.format(fine[1])} km/h ({on_grid}); "
+            f"the main peak is {heights[0] / heights[1]:.0f} times higher than the second one")
+
+
+def in_bands_phrase(main_kmh: float, second_kmh: float, main_band, second_band) -> str:
+    """Whether the main and the second peak lie in the speed bands their harmonics predict.
+
+    "Both lie inside the bands spanned by the midspan and above-sleeper predictions, as expected
+    ...", "The main peak lies inside ..., the second peak outside its band", "Neither peak lies
+    inside ..."; with no second peak (NaN) only the main one is judged.
+
+    Parameters
+    ----------
+    main_kmh, second_kmh : float
+        Speeds of the peaks [km/h]; ``second_kmh`` NaN when there is none.
+    main_band, second_band : (float, float)
+        (low, high) predicted speeds [km/h] of the harmonics m = 1 and m = 2.
+    """
+    where = "the band spanned by the midspan and above-sleeper predictions of its harmonic"
+    main = main_band[0] <= main_kmh <= main_band[1]
+    if not math.isfinite(second_kmh):
+        return f"The main peak lies {'inside' if main else 'outside'} {where}"
+    second = second_band[0] <= second_kmh <= second_band[1]
+    if main and second:
+        return ("Both lie inside the bands spanned by the midspan and above-sleeper predictions, as expected "
+                "for a wheel that sees the support stiffness vary along the bay")
+    if main or second:
+        return (f"The {'main' if main else 'second'} peak lies inside {where}, the "
+                f"{'second' if main else 'main'} peak outside its band")
+    return f"Neither peak lies inside {where}"
+
+
+def negligible_phrase(relative: dict, threshold: float) -> str:
+    """Which of some parameters are negligible: each one's largest relative effect against ``threshold``.
+
+    "The unsprung mass, the sleeper mass and the pad damping are negligible", "Of the unsprung
+    mass, the sleeper mass and the pad damping only the sleeper mass is negligible" or "None of
+    ... is negligible".
+
+    Parameters
+    ----------
+    relative : dict
+        Name in words -> largest effect relative to the reference [1].
+    threshold : float
+        Largest relative effect of a negligible parameter [1].
+    """
+    names = list(relative)
+    small = [n for n in names if relative[n] < threshold]
+    everyone = listing(names, "{}")
+    if len(small) == len(names):
+        return f"{everyone[0].upper()}{everyone[1:]} {'are' if len(names) > 1 else 'is'} negligible"
+    if small:
+        return f"Of {everyone} only {listing(small, '{}')} {'is' if len(small) == 1 else 'are'} negligible"
+    return f"None of {everyone} is negligible"
+
+
 def summary(verdicts) -> str:
     """"all 20 agree" or "17 of 20 agree; rows 3, 5 and 9 differ" from a verdict column."""
     import pandas as pd
