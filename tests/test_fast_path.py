@@ -121,3 +121,24 @@ def test_energy_is_not_flagged_where_it_is_converged():
         warnings.simplefilter("error", td.ConvergenceWarning)
         for kmh in (80.0, 140.0, 300.0):
             td.solve(TRACK, WHEEL, kmh / 3.6)
+
+
+@pytest.mark.parametrize("beam", ["timoshenko", "euler"])
+def test_flexibility_equals_the_direct_sherman_morrison_integral(beam):
+    # the solver integrates Theta in even/odd harmonic combinations with compiled loops;
+    # here Theta = diag(a) - s a a^T, a = 1/Lambda_m from beam_operator, summed directly
+    sol = td.solve(TRACK, WHEEL, 90 / 3.6, beam=beam)
+    m, xi, w = sol.harmonic_index, sol.xi, sol.weights
+    omega = sol.speed * xi
+    a = 1 / td.beam_operator(TRACK, beam, 2 * np.pi * m / TRACK.sleeper_spacing - xi[:, None], omega[:, None])
+    g = td.support_stiffness(TRACK, omega) / TRACK.sleeper_spacing
+    s = g / (1 + g * floquet_sum(TRACK, beam, xi, omega))
+    half = np.diag(w @ a) - np.einsum("i,im,in->mn", w * s, a, a)
+    theta = (half + half[::-1, ::-1].conj()) / (2 * np.pi)
+    # Theta_00 is a difference of terms ~1/xi^4 near xi = 0 (cancellation): rounding level 1e-6 there
+    n = m.size // 2
+    off = np.ones(theta.shape, bool)
+    off[n, n] = False
+    assert np.allclose(sol.flexibility[off], theta[off], rtol=0, atol=1e-9 * abs(theta).max())
+    assert sol.flexibility[n, n] == pytest.approx(theta[n, n], rel=1e-6)
+    assert np.allclose(sol.support_deflection, (a @ sol.contact_force) * s / g, rtol=1e-9)

@@ -140,7 +140,7 @@ def load_work(solution: Solution) -> float:
     m = s.harmonic_index
     k = m * zone - s.xi[:, None]
     omega = s.speed * s.xi
-    a = s.inverse_operator if s.inverse_operator is not None else 1 / beam_operator(tr, s.beam, k, omega[:, None])
+    a = 1 / beam_operator(tr, s.beam, k, omega[:, None])
     g = (s.support_force_factor if s.support_force_factor is not None
          else support_stiffness(tr, omega) / tr.sleeper_spacing)
     f = s.contact_force

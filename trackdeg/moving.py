@@ -20,15 +20,17 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import threading
 import warnings
 from dataclasses import dataclass
 
 import numpy as np
 from threadpoolctl import ThreadpoolController
 
+from . import kernels
 from .parameters import NOMINAL_WHEEL, Track, Wheel
 from .quadrature import GAUSS_WEIGHTS, KRONROD_NODES, KRONROD_WEIGHTS, rail_poles, xi_grid  # noqa: F401
-from .rail import check_beam, critical_speed, floquet_sum, operator_coefficients
+from .rail import check_beam, critical_speed
 from .supports import sleeper_transfer, support_parts
 
 SPEED_UNIT_WARNING = 120.0
@@ -199,8 +201,6 @@ class Solution:
         The other outputs: :func:`trackdeg.accuracy.output_errors`.
     gauss_weights : ndarray
         Embedded Gauss weights at the nodes (rad/m; zero at the Kronrod-only nodes).
-    inverse_operator : ndarray, (nodes, 2N+1)
-        a_m(xi) = 1/Lambda_m, m/N, real (eqs 25-26).
     support_force_factor : ndarray of complex
         g = G(omega)/l_s at the nodes, N/m^2 (eqs 22, 30).
     transfer : ndarray of complex
@@ -221,7 +221,6 @@ class Solution:
     support_deflection: np.ndarray
     error_estimates: dict
     gauss_weights: np.ndarray | None = None
-    inverse_operator: np.ndarray | None = dataclasses.field(default=None, repr=False)
     support_force_factor: np.ndarray | None = dataclasses.field(default=None, repr=False)
     transfer: np.ndarray | None = dataclasses.field(default=None, repr=False)
 
@@ -308,46 +307,46 @@ def _uniform_series(coefficients, m, samples):
     return np.fft.ifft(spectrum).real * samples
 
 
-def _inverse_operator(track, beam, xi, omega, m):
-    """a_m(xi) = 1/Lambda(2 pi m / l_s - xi, omega), real (nodes x harmonics), m/N (eqs 25-26, 30).
+def _from_even_odd(b, n):
+    """The matrix T^T b T in harmonic order m = -N_t..N_t, from ``b`` in the even/odd order.
 
-    The rational form of :func:`trackdeg.rail.operator_coefficients` with the
-    wavenumber scaled so that no pass over the array is spent on constants:
-    Timoshenko, U = kAG k^2, a = (U + kAG d / EI) / ((U + kAG c1 / c2) U + kAG^2 c0 / c2);
-    Euler-Bernoulli, U = sqrt(EI) k^2, a = 1 / (U^2 + c0).
+    T maps x_m to (x_e, x_o): x_e,0 = x_0, x_e,j = (x_j + x_-j)/sqrt 2, x_o,j = (x_j - x_-j)/sqrt 2.
     """
-    e, d, c2, c1, c0 = operator_coefficients(track, beam, omega)
-    scale = math.sqrt(track.shear_stiffness if e else math.sqrt(track.bending_stiffness))
-    u = np.subtract.outer(-scale * xi, (-scale * 2 * np.pi / track.sleeper_spacing) * m)
-    np.multiply(u, u, out=u)
-    if not e:
-        np.multiply(u, u, out=u)
-        u += c0[:, None]
-        return np.reciprocal(u, out=u)
-    kag = track.shear_stiffness
-    den = u + (kag / c2) * c1[:, None]
-    den *= u
-    den += (kag * kag / c2) * c0[:, None]
-    u += (kag / e) * d[:, None]
-    return np.divide(u, den, out=u)
+    r = math.sqrt(0.5)
+    cols = np.empty_like(b)
+    cols[:, n] = b[:, 0]
+    cols[:, n + 1:] = (b[:, 1:n + 1] + b[:, n + 1:]) * r
+    cols[:, n - 1::-1] = (b[:, 1:n + 1] - b[:, n + 1:]) * r
+    out = np.empty_like(b)
+    out[n] = cols[0]
+    out[n + 1:] = (cols[1:n + 1] + cols[n + 1:]) * r
+    out[n - 1::-1] = (cols[1:n + 1] - cols[n + 1:]) * r
+    return out
 
 
-def _theta(a, s, weights):
+def _theta(even, odd, scaled, scaled_odd, diagonal):
     """(1/2 pi) int Theta d(xi) over xi in R, Theta = diag(a) - s a a^T (eqs 30-34).
 
-    ``a`` is real (the free rail is undamped), so the rank-one part is one real
-    matrix product; the nodes xi >= 0 are folded by reality,
-    Theta_mn(-xi) = conj(Theta_-m,-n(xi)).
+    ``a`` is real (the free rail is undamped) and the nodes xi >= 0 are folded by
+    reality, Theta_mn(-xi) = conj(Theta_-m,-n(xi)). In the even/odd combinations of
+    the harmonics (:mod:`trackdeg.kernels`) the folded integral splits into three
+    real products: E^T Re(w s) E and O^T Re(w s) O (the real part, even-even and
+    odd-odd) and E^T Im(w s) O (the imaginary part, even-odd); a third of the
+    flops of the one product a^T [Re(w s) a, Im(w s) a].
     """
-    c = weights * s
-    n = a.shape[1]
-    scaled = np.empty((a.shape[0], 2 * n))
-    np.multiply(a, c.real[:, None], out=scaled[:, :n])
-    np.multiply(a, c.imag[:, None], out=scaled[:, n:])
-    prod = a.T @ scaled
-    half = -(prod[:, :n] + 1j * prod[:, n:])
-    half[np.diag_indices(n)] += weights @ a
-    return (half + half[::-1, ::-1].conj()) / (2 * np.pi)
+    n = odd.shape[1]
+    top = even.T @ scaled
+    b = np.zeros((2 * n + 1, 2 * n + 1), dtype=complex)
+    b.real[:n + 1, :n + 1] = -2 * top[:, :n + 1]
+    b.real[n + 1:, n + 1:] = -2 * (odd.T @ scaled_odd)
+    b.imag[:n + 1, n + 1:] = -2 * top[:, n + 1:]
+    b.imag[n + 1:, :n + 1] = b.imag[:n + 1, n + 1:].T
+    d = np.sqrt(2) * diagonal  # sum of w (a_j + a_-j)
+    d[0] = 2 * diagonal[0]
+    b.real[np.diag_indices(n + 1)] += d
+    b.real[np.arange(n + 1, 2 * n + 1), np.arange(n + 1, 2 * n + 1)] += d[1:]
+    b /= 2 * np.pi
+    return _from_even_odd(b, n)
 
 
 def _contact_force(theta, wheel: Wheel, omega_pass: float, m):
@@ -405,33 +404,47 @@ def solve(track: Track, wheel: Wheel = NOMINAL_WHEEL, speed: float = 0.0, *,
     return sol
 
 
+_WORK = threading.local()
+
+
+def _workspace(size):
+    """A scratch array of at least ``size`` floats, this thread's, reused across solves."""
+    work = getattr(_WORK, "array", None)
+    if work is None or work.size < size:
+        work = _WORK.array = np.empty(max(size, 2 * getattr(work, "size", 0)))
+    return work
+
+
 def _solve(track, wheel, v, beam, numerics):
     n = numerics.harmonics_for(v, track.sleeper_spacing)
     m = np.arange(-n, n + 1)
     zones = n + numerics.extra_zones
+    ls = track.sleeper_spacing
     poles = rail_poles(track, beam, v, zones) if numerics.breakpoints else None
-    xi, wk, wg = xi_grid(track.sleeper_spacing, zones, numerics.panels_per_zone, numerics.tail_panels, poles)
-    omega = v * xi
-    a = _inverse_operator(track, beam, xi, omega, m)
-    g, h = support_parts(track, omega)
-    g /= track.sleeper_spacing
-    denominator = 1 + g * floquet_sum(track, beam, xi, omega)
-    theta = _theta(a, g / denominator, wk)
-    force = _contact_force(theta, wheel, v * 2 * np.pi / track.sleeper_spacing, m)
-    top = np.abs(m) > (3 * n) // 4
-    rhs = np.stack([force.real, force.imag, np.where(top, 0, force).real, np.where(top, 0, force).imag], 1)
-    prod = a @ rhs
-    q = (prod[:, 0] + 1j * prod[:, 1]) / denominator
-    q_kept = (prod[:, 2] + 1j * prod[:, 3]) / denominator
-    estimates = _error_estimates(xi**2 * np.abs(h * q) ** 2, xi**2 * np.abs(h * q_kept) ** 2, wk, wg) if v else {}
+    xi, wk, wg = xi_grid(ls, zones, numerics.panels_per_zone, numerics.tail_panels, poles)
+    g, h = support_parts(track, v * xi)
+    g /= ls
+    even, odd, scaled, scaled_odd, denominator, diagonal = kernels.node_arrays(
+        xi, v, wk, g, ls, n, track.bending_stiffness, track.shear_stiffness, track.mass_per_length,
+        track.rotary_inertia, beam == "euler", _workspace(xi.size * (5 * n + 2)))
+    theta = _theta(even, odd, scaled, scaled_odd, diagonal)
+    force = _contact_force(theta, wheel, v * 2 * np.pi / ls, m)
+    x = np.sqrt(2) * force[n:].real  # the force in the even/odd basis: F'_e = x, F'_o = j y
+    x[0] = force[n].real
+    y = np.sqrt(2) * force[n + 1:].imag
+    keep = np.arange(n + 1) <= (3 * n) // 4
+    q, kronrod, gauss, kept = kernels.deflection_and_energy(even, odd, x, y, keep, denominator, h, xi, wk, wg)
+    estimates = _error_estimates(kronrod, gauss, kept) if v else {}
     return Solution(track, wheel, v, beam, numerics, m, force, theta @ force, theta,
-                    xi, wk, q, estimates, gauss_weights=wg, inverse_operator=a,
-                    support_force_factor=g, transfer=h)
+                    xi, wk, q, estimates, gauss_weights=wg, support_force_factor=g, transfer=h)
 
 
-def _error_estimates(density, density_kept, wk, wg):
+def _error_estimates(kronrod, gauss, kept):
     """Relative error estimates of the ballast dissipation E_b/c_b (eq 43).
 
+    From the integral of xi^2 abs(H_s q)^2 by the Kronrod weights (``kronrod``),
+    by the embedded Gauss weights (``gauss``) and by the Kronrod weights with the
+    top harmonics of the contact force left out (``kept``):
     "quadrature": the 15-point Kronrod result against the embedded 7-point
     Gauss one, from the same nodes, divided by GAUSS_KRONROD_RATIO: the Kronrod
     rule is far more accurate than the Gauss rule, and over random Table 1
@@ -441,9 +454,8 @@ def _error_estimates(density, density_kept, wk, wg):
     harmonics 3 N_t/4 < abs(m) <= N_t (the dissipation with them left out, against
     the whole). Estimates of the other outputs: :func:`trackdeg.accuracy.output_errors`.
     """
-    full = wk @ density
-    return {"quadrature": float(abs(wg @ density - full) / full) / GAUSS_KRONROD_RATIO,
-            "harmonics": float(abs(wk @ density_kept - full) / full)}
+    return {"quadrature": float(abs(gauss - kronrod) / kronrod) / GAUSS_KRONROD_RATIO,
+            "harmonics": float(abs(kept - kronrod) / kronrod)}
 
 
 def harmonics_advice(solution: Solution) -> str:

@@ -10,6 +10,7 @@ import functools
 
 import numpy as np
 
+from . import kernels
 from .parameters import Track
 
 BEAMS = ("timoshenko", "euler")
@@ -89,41 +90,6 @@ def operator_coefficients(track: Track, beam: str, omega):
     return ei, d, kag * ei, -(kag * rho_i + rho_a * ei) * w2, -rho_a * w2 * d
 
 
-def _lattice_sum(kappa, xi, ls):
-    """sum_p 1 / ((2 pi p / l_s - xi)^2 - kappa) in closed form, m^2.
-
-    = (l_s / 2r) sin(r l_s) / (cos(r l_s) - cos(xi l_s)), r = sqrt(kappa), from the
-    partial fractions of pi cot; for kappa < 0 (r = j s) the hyperbolic form
-    (l_s / 2s) (1 - t^2) / ((1 - t)^2 + 4 t sin^2(xi l_s / 2)), t = exp(-s l_s).
-    """
-    pos = kappa > 0
-    if pos.all():
-        return _lattice_sum_positive(kappa, xi, ls)
-    if not pos.any():
-        return _lattice_sum_negative(kappa, xi, ls)
-    out = np.empty_like(kappa)
-    out[pos] = _lattice_sum_positive(kappa[pos], xi[pos], ls)
-    out[~pos] = _lattice_sum_negative(kappa[~pos], xi[~pos], ls)
-    return out
-
-
-def _lattice_sum_positive(kappa, xi, ls):
-    r = np.sqrt(kappa)
-    # cos A - cos B = 2 sin((B + A)/2) sin((B - A)/2), free of cancellation
-    den = np.sin((xi + r) * (ls / 2)) * np.sin((xi - r) * (ls / 2))
-    den *= 4 * r
-    return ls * np.sin(r * ls) / den
-
-
-def _lattice_sum_negative(kappa, xi, ls):
-    s = np.sqrt(-kappa)
-    e1 = -np.expm1(-s * ls)  # 1 - t, t = exp(-s l_s), accurate for small s
-    t = 1 - e1
-    den = e1 * e1 + 4 * t * np.sin(xi * (ls / 2)) ** 2
-    den *= 2 * s
-    return ls * e1 * (1 + t) / den
-
-
 def floquet_sum(track: Track, beam: str, xi, omega):
     """sum_p 1/Lambda(2 pi p / l_s - xi, omega) over all integers p, m/N (eq 30), closed form.
 
@@ -141,28 +107,12 @@ def floquet_sum(track: Track, beam: str, xi, omega):
     omega : ndarray
         Angular frequency [rad/s], same shape as ``xi``.
     """
-    ls = track.sleeper_spacing
     xi = np.asarray(xi, dtype=float)
     omega = np.broadcast_to(np.asarray(omega, dtype=float), xi.shape)
-    e, d, c2, c1, c0 = operator_coefficients(track, beam, omega)
-    root = np.sqrt(c1 * c1 - 4 * c2 * c0)
-    zone = 2 * np.pi / ls
-    nearest = xi - zone * np.round(xi / zone)  # k of the harmonic nearest to resonance
-    static = root <= 1e-5 * c2 * nearest * nearest
-    q = 0.5 * (root - c1)
-    q = np.where(static, 1.0, q)
-    k_plus, k_minus = q / c2, c0 / q
-    gap = c2 * (k_plus - k_minus)
-    gap = np.where(static, 1.0, gap)
-    with np.errstate(invalid="ignore", divide="ignore"):  # static nodes are replaced below
-        out = ((e * k_plus + d) * _lattice_sum(k_plus, xi, ls)
-               - (e * k_minus + d) * _lattice_sum(k_minus, xi, ls)) / gap
-    if np.any(static):
-        csc2 = 1 / np.maximum(np.sin(xi[static] * ls / 2) ** 2, 1e-100)  # finite at a lattice point
-        quartic = (ls / 2) ** 4 * (csc2 * csc2 - 2 * csc2 / 3) / track.bending_stiffness
-        shear = 0.0 if check_beam(beam) == "euler" else (ls / 2) ** 2 * csc2 / track.shear_stiffness
-        out[static] = quartic + shear
-    return out
+    euler = check_beam(beam) == "euler"
+    out = kernels.floquet_sums(np.ravel(xi), np.ravel(omega), track.sleeper_spacing, track.bending_stiffness,
+                               track.shear_stiffness, track.mass_per_length, track.rotary_inertia, euler)
+    return out.reshape(xi.shape)
 
 
 def greens_function(track: Track, beam: str, distance, omega):

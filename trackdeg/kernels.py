@@ -1,0 +1,202 @@
+"""Compiled (numba) loops over the quadrature nodes of the moving-load solver.
+
+The solver's element-wise work, one pass over the nodes each: the free-rail
+terms a_m = 1/Lambda_m (eqs 25-26), the closed-form Floquet sum (eq 30) and the
+rank-one weights of Theta (eqs 30-34), written straight into the arrays the
+matrix products read; and, after the contact-force solve, q(xi) and the E_b/c_b
+integrals with their error estimates (eq 43). The products themselves are left
+to BLAS. Each loop keeps one node's values in registers instead of making a
+numpy pass (and a temporary array) per arithmetic step.
+
+Harmonics are stored in their even/odd combinations (see :mod:`trackdeg.moving`):
+E_0 = a_0, E_j = (a_j + a_-j)/sqrt 2, O_j = (a_j - a_-j)/sqrt 2, j = 1..N_t.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+SQRT_HALF = math.sqrt(0.5)
+
+
+@njit(cache=True, error_model="numpy")
+def _lattice_sum(kappa, xi, ls):
+    """sum_p 1 / ((2 pi p / l_s - xi)^2 - kappa) in closed form, m^2 (see rail.floquet_sum)."""
+    if kappa > 0:
+        r = math.sqrt(kappa)
+        # cos A - cos B = 2 sin((B + A)/2) sin((B - A)/2), free of cancellation
+        den = 4 * r * math.sin((xi + r) * (ls / 2)) * math.sin((xi - r) * (ls / 2))
+        return ls * math.sin(r * ls) / den
+    s = math.sqrt(-kappa)
+    e1 = -math.expm1(-s * ls)  # 1 - t, t = exp(-s l_s), accurate for small s
+    t = 1 - e1
+    half = math.sin(xi * (ls / 2))
+    return ls * e1 * (1 + t) / (2 * s * (e1 * e1 + 4 * t * half * half))
+
+
+@njit(cache=True, error_model="numpy")
+def _coefficients(omega, ei, kag, rho_a, rho_i, euler):
+    """(e, d, c2, c1, c0) of 1/Lambda = (e u + d)/(c2 u^2 + c1 u + c0), u = k^2 (rail.operator_coefficients)."""
+    w2 = omega * omega
+    if euler:
+        return 0.0, 1.0, ei, 0.0, -rho_a * w2
+    d = kag - rho_i * w2
+    return ei, d, kag * ei, -(kag * rho_i + rho_a * ei) * w2, -rho_a * w2 * d
+
+
+@njit(cache=True, error_model="numpy")
+def floquet_term(xi, omega, ls, ei, kag, rho_a, rho_i, euler):
+    """sum_p 1/Lambda(2 pi p / l_s - xi, omega), m/N, at one node (rail.floquet_sum)."""
+    e, d, c2, c1, c0 = _coefficients(omega, ei, kag, rho_a, rho_i, euler)
+    root = math.sqrt(c1 * c1 - 4 * c2 * c0)
+    zone = 2 * math.pi / ls
+    nearest = xi - zone * math.floor(xi / zone + 0.5)  # k of the harmonic nearest to resonance
+    if root <= 1e-5 * c2 * nearest * nearest:  # the poles nearly coincide: static limit
+        sn = math.sin(xi * ls / 2)
+        csc2 = 1 / max(sn * sn, 1e-100)  # finite at a lattice point
+        quartic = (ls / 2) ** 4 * (csc2 * csc2 - 2 * csc2 / 3) / ei
+        shear = 0.0 if euler else (ls / 2) ** 2 * csc2 / kag
+        return quartic + shear
+    q = 0.5 * (root - c1)
+    k_plus, k_minus = q / c2, c0 / q
+    return ((e * k_plus + d) * _lattice_sum(k_plus, xi, ls)
+            - (e * k_minus + d) * _lattice_sum(k_minus, xi, ls)) / (c2 * (k_plus - k_minus))
+
+
+@njit(cache=True, error_model="numpy")
+def floquet_sums(xi, omega, ls, ei, kag, rho_a, rho_i, euler):
+    """:func:`floquet_term` at every node (1-D arrays of equal length)."""
+    out = np.empty(xi.size)
+    for i in range(xi.size):
+        out[i] = floquet_term(xi[i], omega[i], ls, ei, kag, rho_a, rho_i, euler)
+    return out
+
+
+@njit(cache=True, error_model="numpy")
+def node_arrays(xi, speed, weights, g, ls, n, ei, kag, rho_a, rho_i, euler, work):
+    """Everything the Theta products need, one pass over the nodes.
+
+    Parameters
+    ----------
+    xi, weights : ndarray
+        Nodes [rad/m] and Kronrod weights [rad/m].
+    speed : float
+        v [m/s]; omega = v xi.
+    g : ndarray of complex
+        G(omega)/l_s at the nodes [N/m^2].
+    ls : float
+        l_s [m].
+    n : int
+        N_t.
+    ei, kag, rho_a, rho_i : float
+        EI [N m^2], kAG [N], rho A [kg/m], rho I [kg m].
+    euler : bool
+        Euler-Bernoulli rail (else Timoshenko).
+    work : ndarray
+        Scratch space of at least nodes (5 N_t + 2) floats that the four arrays
+        below are views of (reused from one solve to the next: freshly mapped
+        memory costs a page fault per 4 KiB).
+
+    Returns
+    -------
+    even, odd : ndarray, (nodes, N_t + 1) and (nodes, N_t)
+        E_j and O_j [m/N].
+    scaled : ndarray, (nodes, 2 N_t + 1)
+        [Re(w s) E, Im(w s) O], s = g / (1 + g sum_p a_p).
+    scaled_odd : ndarray, (nodes, N_t)
+        Re(w s) O.
+    denominator : ndarray of complex
+        1 + g sum_p a_p (the Floquet sum over all harmonics).
+    diagonal : ndarray, (N_t + 1,)
+        sum_nodes w E_j [m/N rad/m].
+    """
+    nodes = xi.size
+    zone = 2 * math.pi / ls
+    size = nodes * (n + 1)
+    even = work[:size].reshape((nodes, n + 1))
+    odd = work[size:size + nodes * n].reshape((nodes, n))
+    size += nodes * n
+    scaled = work[size:size + nodes * (2 * n + 1)].reshape((nodes, 2 * n + 1))
+    size += nodes * (2 * n + 1)
+    scaled_odd = work[size:size + nodes * n].reshape((nodes, n))
+    denominator = np.empty(nodes, dtype=np.complex128)
+    diagonal = np.zeros(n + 1)
+    ap = np.empty(n + 1)
+    am = np.empty(n + 1)
+    for i in range(nodes):
+        x = xi[i]
+        omega = speed * x
+        e, d, c2, c1, c0 = _coefficients(omega, ei, kag, rho_a, rho_i, euler)
+        den = 1 + g[i] * floquet_term(x, omega, ls, ei, kag, rho_a, rho_i, euler)
+        denominator[i] = den
+        c = weights[i] * g[i] / den
+        cr, ci = c.real, c.imag
+        w = weights[i]
+        for j in range(n + 1):  # branch-free, so that it vectorises
+            kp = j * zone - x
+            km = j * zone + x
+            up, um = kp * kp, km * km
+            ap[j] = (e * up + d) / ((c2 * up + c1) * up + c0)
+            am[j] = (e * um + d) / ((c2 * um + c1) * um + c0)
+        even[i, 0] = ap[0]
+        scaled[i, 0] = cr * ap[0]
+        diagonal[0] += w * ap[0]
+        for j in range(1, n + 1):
+            ev = (ap[j] + am[j]) * SQRT_HALF
+            od = (ap[j] - am[j]) * SQRT_HALF
+            even[i, j] = ev
+            odd[i, j - 1] = od
+            scaled[i, j] = cr * ev
+            scaled[i, n + j] = ci * od
+            scaled_odd[i, j - 1] = cr * od
+            diagonal[j] += w * ev
+    return even, odd, scaled, scaled_odd, denominator, diagonal
+
+
+@njit(cache=True, error_model="numpy")
+def deflection_and_energy(even, odd, x, y, keep, denominator, transfer, xi, wk, wg):
+    """q(xi) and the E_b/c_b integrals, one pass over the nodes.
+
+    ``x`` and ``y`` are the contact force in the even/odd basis, F'_e = x and
+    F'_o = j y (real x, y; the force is real in time), so that
+    sum_m a_m F_m = E x + j O y. ``keep`` (N_t + 1 booleans) marks the
+    harmonics kept for the harmonics error estimate.
+
+    Returns
+    -------
+    q : ndarray of complex
+        (sum_m a_m F_m) / denominator [m^2/s].
+    kronrod, gauss, kept : float
+        int xi^2 abs(H_s q)^2 d(xi) by the Kronrod and the embedded Gauss weights,
+        and by Kronrod with only the kept harmonics [m^2/s^2 rad/m].
+    """
+    nodes, n1 = even.shape
+    q = np.empty(nodes, dtype=np.complex128)
+    kronrod = gauss = kept = 0.0
+    for i in range(nodes):
+        re = even[i, 0] * x[0]
+        im = 0.0
+        re_k = re if keep[0] else 0.0
+        im_k = 0.0
+        for j in range(1, n1):
+            pe = even[i, j] * x[j]
+            po = odd[i, j - 1] * y[j - 1]
+            re += pe
+            im += po
+            if keep[j]:
+                re_k += pe
+                im_k += po
+        qi = complex(re, im) / denominator[i]
+        qk = complex(re_k, im_k) / denominator[i]
+        q[i] = qi
+        hq = transfer[i] * qi
+        hk = transfer[i] * qk
+        x2 = xi[i] * xi[i]
+        dens = x2 * (hq.real * hq.real + hq.imag * hq.imag)
+        kronrod += wk[i] * dens
+        gauss += wg[i] * dens
+        kept += wk[i] * x2 * (hk.real * hk.real + hk.imag * hk.imag)
+    return q, kronrod, gauss, kept
