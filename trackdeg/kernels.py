@@ -200,3 +200,88 @@ def deflection_and_energy(even, odd, x, y, keep, denominator, transfer, xi, wk, 
         gauss += wg[i] * dens
         kept += wk[i] * x2 * (hk.real * hk.real + hk.imag * hk.imag)
     return q, kronrod, gauss, kept
+
+
+@njit(cache=True, error_model="numpy")
+def min_phase_velocity(ei, kag, rho_i, mass, k_f, points):
+    """min over k in [1e-2, 1e3] rad/m (``points`` log-spaced) of omega(k)/k, m/s, of the Timoshenko
+    beam of mass ``mass`` [kg/m] on a smeared foundation ``k_f`` [N/m^2] (rail.critical_speed).
+
+    (Lambda_T + k_f)(EI k^2 + kAG - rho I w^2) = 0 as a quadratic in mu = w^2, its lower root.
+    """
+    c2 = mass * rho_i
+    best = np.inf
+    step = 10.0 ** (5.0 / (points - 1))
+    k = 1e-2
+    for _ in range(points):
+        k2 = k * k
+        c1 = -(kag * rho_i + mass * ei) * k2 - mass * kag - k_f * rho_i
+        c0 = kag * ei * k2 * k2 + k_f * (ei * k2 + kag)
+        mu = (-c1 - math.sqrt(c1 * c1 - 4 * c2 * c0)) / (2 * c2)
+        best = min(best, math.sqrt(mu) / k)
+        k *= step
+    return best
+
+
+@njit(cache=True, error_model="numpy")
+def rail_pole_roots(zone, zones, c2, beta, gamma, delta, euler_c):
+    """The real roots xi in (0, zones zone) of the quartics of quadrature.rail_poles, sorted, rad/m.
+
+    For p = 1..zones, A4 xi^4 + A3 xi^3 + A2 xi^2 + A1 xi + A0 = 0 with
+    A4 = c2 - beta + gamma, A3 = (2 beta - 4 c2) P, A2 = (6 c2 - beta) P^2 - delta,
+    A1 = -4 c2 P^3, A0 = c2 P^4, P = p zone; two roots each by six Newton steps from
+    the Euler-Bernoulli roots P - xi = -+ c sqrt(xi), ``euler_c`` = c; and the root
+    sqrt(delta / A4) of p = 0. Snapped to 1e-9 of a zone.
+    """
+    a4 = c2 - beta + gamma
+    out = np.empty(2 * zones + 1)
+    out[0] = math.sqrt(delta / a4)
+    count = 1
+    for p in range(1, zones + 1):
+        big = p * zone
+        a3 = (2 * beta - 4 * c2) * big
+        a2 = (6 * c2 - beta) * big * big - delta
+        a1 = -4 * c2 * big ** 3
+        a0 = c2 * big ** 4
+        for sign in (-1.0, 1.0):
+            root = (math.sqrt(euler_c * euler_c + 4 * big) + sign * euler_c) / 2
+            x = root * root
+            for _ in range(6):
+                f = (((a4 * x + a3) * x + a2) * x + a1) * x + a0
+                df = ((4 * a4 * x + 3 * a3) * x + 2 * a2) * x + a1
+                x = x - f / df
+            if 0 < x < zones * zone:
+                out[count] = x
+                count += 1
+    snap = 1e-9 * zone
+    out = np.round(out[:count] / snap) * snap
+    return np.sort(out)
+
+
+@njit(cache=True, error_model="numpy")
+def panel_nodes(edges, breakpoints, min_width, nodes, kronrod, gauss):
+    """Gauss-Kronrod nodes and weights on the panels between the union of ``edges`` and
+    ``breakpoints`` (quadrature.xi_grid): an edge closer than ``min_width`` to the one
+    before it is dropped, the last edge is kept. ``nodes``, ``kronrod``, ``gauss``: the rule on [-1, 1].
+    """
+    merged = np.unique(np.concatenate((edges, breakpoints)))
+    kept = np.empty(merged.size)
+    count = 0
+    previous = -1.0
+    for i in range(merged.size):
+        if merged[i] - previous > min_width or i == merged.size - 1:
+            kept[count] = merged[i]
+            count += 1
+        previous = merged[i]
+    rule = nodes.size
+    xi = np.empty((count - 1) * rule)
+    wk = np.empty_like(xi)
+    wg = np.empty_like(xi)
+    for p in range(count - 1):
+        half = (kept[p + 1] - kept[p]) / 2
+        mid = (kept[p + 1] + kept[p]) / 2
+        for r in range(rule):
+            xi[p * rule + r] = mid + half * nodes[r]
+            wk[p * rule + r] = half * kronrod[r]
+            wg[p * rule + r] = half * gauss[r]
+    return xi, wk, wg

@@ -128,20 +128,8 @@ def _slip_hint(info: ParameterInfo, x: float) -> str:
     return ""
 
 
-def check_parameter(name: str, value: object, info: ParameterInfo | None = None) -> float:
-    """Return ``value`` as a float in the unit of parameter ``name``, or raise ValueError.
-
-    Accepted: real numbers (int, float, NumPy scalars) and strings holding one
-    (``"50e6"``, as YAML 1.1 reads an exponent without a dot), converted with
-    :func:`float`. Refused, with a message naming the parameter, its unit and
-    the valid range: booleans, other strings and types, NaN and infinities,
-    values <= 0 (< 0 where zero is allowed) and values outside the plausible
-    range (the message suggests the unit slip, e.g. MN/m for N/m). Values are
-    quoted as the user gave them.
-    """
-    info = info or parameter_info(name)
-    if getattr(value, "ndim", None) == 0 and hasattr(value, "item"):  # 0-d array
-        value = value.item()
+def _checked_number(name: str, value: object, info: ParameterInfo) -> float:
+    """``value`` as a finite float >= 0 (> 0 unless zero is allowed), or ValueError (check_parameter)."""
     where = f"{name} (in {info.units}, valid {info.range_text()})"
     if isinstance(value, str):
         try:
@@ -158,6 +146,27 @@ def check_parameter(name: str, value: object, info: ParameterInfo | None = None)
         bound = ">= 0" if info.zero_allowed else "> 0"
         raise ValueError(f"{name} = {value!r} {info.units} is out of range: it must be {bound} {info.units}. "
                          f"{where}")
+    return x
+
+
+def check_parameter(name: str, value: object, info: ParameterInfo | None = None) -> float:
+    """Return ``value`` as a float in the unit of parameter ``name``, or raise ValueError.
+
+    Accepted: real numbers (int, float, NumPy scalars) and strings holding one
+    (``"50e6"``, as YAML 1.1 reads an exponent without a dot), converted with
+    :func:`float`. Refused, with a message naming the parameter, its unit and
+    the valid range: booleans, other strings and types, NaN and infinities,
+    values <= 0 (< 0 where zero is allowed) and values outside the plausible
+    range (the message suggests the unit slip, e.g. MN/m for N/m). Values are
+    quoted as the user gave them.
+    """
+    info = info or parameter_info(name)
+    if getattr(value, "ndim", None) == 0 and hasattr(value, "item"):  # 0-d array
+        value = value.item()
+    if type(value) is float and math.isfinite(value) and value > 0:  # the common case, no message built
+        x = value
+    else:
+        x = _checked_number(name, value, info)
     lo, hi = info.plausible
     if not (x == 0 or lo <= x <= hi or _unchecked.get()):
         raise ValueError(f"{name} = {value!r} is implausible for a value in {info.units} (SI): "

@@ -11,9 +11,10 @@ estimate.
 from __future__ import annotations
 
 import functools
-import math
 
 import numpy as np
+
+from . import kernels
 
 # Gauss-Kronrod 7/15 nodes and weights on [-1, 1] (QUADPACK qk15).
 _XK = np.array([0.991455371120812639206854697526329, 0.949107912342758524526189684047851,
@@ -62,13 +63,16 @@ def xi_grid(sleeper_spacing: float, zones: int, panels_per_zone: int, tail_panel
     if breakpoints is None or len(breakpoints) == 0:
         return _uniform_grid(sleeper_spacing, zones, panels_per_zone, tail_panels)
     xi_max = zones * 2 * np.pi / sleeper_spacing
-    edges = np.union1d(np.linspace(0.0, xi_max, zones * panels_per_zone + 1), breakpoints)
-    keep = np.diff(edges, prepend=-1.0) > 1e-3 * xi_max / (zones * panels_per_zone)
-    keep[-1] = True
-    edges = edges[keep]
-    head = _panels(edges)
+    head = kernels.panel_nodes(_edges(xi_max, zones * panels_per_zone), np.asarray(breakpoints, dtype=float),
+                               1e-3 * xi_max / (zones * panels_per_zone),
+                               KRONROD_NODES, KRONROD_WEIGHTS, GAUSS_WEIGHTS)
     tail = _uniform_grid(sleeper_spacing, zones, 1, tail_panels, head=False)
     return tuple(np.concatenate([h, t]) for h, t in zip(head, tail))
+
+
+@functools.lru_cache(maxsize=64)
+def _edges(xi_max, panels):
+    return np.linspace(0.0, xi_max, panels + 1)
 
 
 @functools.lru_cache(maxsize=64)
@@ -108,18 +112,7 @@ def rail_poles(track, beam: str, speed: float, zones: int):
         kag, rho_i = track.shear_stiffness, track.rotary_inertia
         c2, beta = kag * ei, (kag * rho_i + rho_a * ei) * v2
         gamma, delta = rho_a * rho_i * v2 * v2, rho_a * kag * v2
-    # Lambda = 0 with u = (p z - xi)^2 is A4 xi^4 + A3 xi^3 + A2 xi^2 + A1 xi + A0 = 0
-    p = np.repeat(np.arange(1.0, zones + 1), 2) * z
-    a4, a3 = c2 - beta + gamma, (2 * beta - 4 * c2) * p
-    a2, a1, a0 = (6 * c2 - beta) * p**2 - delta, -4 * c2 * p**3, c2 * p**4
-    c = (rho_a * v2 / ei) ** 0.25  # Euler: p z - xi = -+ c sqrt(xi)
-    root = (np.sqrt(c * c + 4 * p) + np.tile([-c, c], zones)) / 2
-    xi = root * root
-    for _ in range(6):
-        f = (((a4 * xi + a3) * xi + a2) * xi + a1) * xi + a0
-        df = ((4 * a4 * xi + 3 * a3) * xi + 2 * a2) * xi + a1
-        xi = xi - f / df
-    first = math.sqrt(delta / a4)
-    poles = np.concatenate([[first], xi[(xi > 0) & (xi < zones * z)]])
-    # snapped to 1e-9 of a zone: a speed that differs in the last bit (km/h or m/s) gives the same panels
-    return np.sort(np.round(poles / (1e-9 * z)) * (1e-9 * z))
+    # Lambda = 0 with u = (p z - xi)^2 is A4 xi^4 + A3 xi^3 + A2 xi^2 + A1 xi + A0 = 0;
+    # Euler: p z - xi = -+ c sqrt(xi); snapped to 1e-9 of a zone: a speed that differs
+    # in the last bit (km/h or m/s) gives the same panels
+    return kernels.rail_pole_roots(z, zones, c2, beta, gamma, delta, (rho_a * v2 / ei) ** 0.25)

@@ -200,11 +200,4 @@ def critical_speed(track: Track, beam: str = "timoshenko") -> float:
     ei = track.bending_stiffness
     if beam == "euler":
         return float((4 * k_f * ei / mass**2) ** 0.25)
-    kag, rho_i = track.shear_stiffness, track.rotary_inertia
-    k = np.geomspace(1e-2, 1e3, 4000)
-    # (Lambda_T + k_f) (EI k^2 + kAG - rho I w^2) = 0 as a quadratic in mu = w^2
-    c2 = mass * rho_i
-    c1 = -(kag * rho_i + mass * ei) * k**2 - mass * kag - k_f * rho_i
-    c0 = kag * ei * k**4 + k_f * (ei * k**2 + kag)
-    mu = (-c1 - np.sqrt(c1**2 - 4 * c2 * c0)) / (2 * c2)
-    return float(np.min(np.sqrt(mu) / k))
+    return float(kernels.min_phase_velocity(ei, track.shear_stiffness, track.rotary_inertia, mass, k_f, 4000))
