@@ -187,8 +187,9 @@ class Solution:
         Fourier coefficients F_m of the contact force, N (eq 9); F_0 = Q.
     rail_deflection : ndarray of complex
         Coefficients u_m of the rail deflection at the contact point, m (eq 33 at x = vt).
-    flexibility : ndarray of complex, (2N+1, 2N+1)
-        theta(0)/v = (1/2 pi) int Theta d(omega/v), m/N (eq 34).
+    even_odd_flexibility : EvenOddFlexibility
+        theta(0)/v = (1/2 pi) int Theta d(omega/v), m/N (eq 34), as three real blocks;
+        the property ``flexibility`` assembles the complex (2N+1, 2N+1) matrix.
     xi, weights : ndarray
         Quadrature nodes over omega/v (rad/m, >= 0) and Kronrod weights.
     support_deflection : ndarray of complex
@@ -215,7 +216,7 @@ class Solution:
     harmonic_index: np.ndarray
     contact_force: np.ndarray
     rail_deflection: np.ndarray
-    flexibility: np.ndarray
+    even_odd_flexibility: EvenOddFlexibility
     xi: np.ndarray
     weights: np.ndarray
     support_deflection: np.ndarray
@@ -223,6 +224,11 @@ class Solution:
     gauss_weights: np.ndarray | None = None
     support_force_factor: np.ndarray | None = dataclasses.field(default=None, repr=False)
     transfer: np.ndarray | None = dataclasses.field(default=None, repr=False)
+
+    @property
+    def flexibility(self) -> np.ndarray:
+        """theta(0)/v, complex (2N+1, 2N+1), m/N (eq 34), assembled from :attr:`even_odd_flexibility`."""
+        return self.even_odd_flexibility.matrix()
 
     @property
     def period(self) -> float:
@@ -324,7 +330,36 @@ def _from_even_odd(b, n):
     return out
 
 
-def _theta(even, odd, scaled, scaled_odd, diagonal):
+@dataclass(frozen=True)
+class EvenOddFlexibility:
+    """theta(0)/v (eq 34) in the even/odd combinations of the harmonics, three real blocks, m/N.
+
+    With T the orthogonal map x_m -> (x_e, x_o), x_e,0 = x_0, x_e,j = (x_j + x_-j)/sqrt 2,
+    x_o,j = (x_j - x_-j)/sqrt 2 (j = 1..N), the reality of the response makes
+    T Theta T^T = [[even, j coupling], [j coupling^T, odd]] with real blocks; a
+    real (in time) force has F'_e = x and F'_o = j y with x, y real.
+    """
+
+    even: np.ndarray       # (N+1, N+1)
+    odd: np.ndarray        # (N, N)
+    coupling: np.ndarray   # (N+1, N)
+
+    def apply(self, x, y):
+        """(u_e, w): Theta F in the even/odd basis for F'_e = x, F'_o = j y; u'_e = u_e, u'_o = j w."""
+        return self.even @ x - self.coupling @ y, self.coupling.T @ x + self.odd @ y
+
+    def matrix(self):
+        """Theta, complex (2N+1, 2N+1), harmonics m = -N..N."""
+        n = self.odd.shape[0]
+        b = np.zeros((2 * n + 1, 2 * n + 1), dtype=complex)
+        b.real[:n + 1, :n + 1] = self.even
+        b.real[n + 1:, n + 1:] = self.odd
+        b.imag[:n + 1, n + 1:] = self.coupling
+        b.imag[n + 1:, :n + 1] = self.coupling.T
+        return _from_even_odd(b, n)
+
+
+def _theta(even, odd, scaled, scaled_odd, diagonal) -> EvenOddFlexibility:
     """(1/2 pi) int Theta d(xi) over xi in R, Theta = diag(a) - s a a^T (eqs 30-34).
 
     ``a`` is real (the free rail is undamped) and the nodes xi >= 0 are folded by
@@ -336,30 +371,45 @@ def _theta(even, odd, scaled, scaled_odd, diagonal):
     """
     n = odd.shape[1]
     top = even.T @ scaled
-    b = np.zeros((2 * n + 1, 2 * n + 1), dtype=complex)
-    b.real[:n + 1, :n + 1] = -2 * top[:, :n + 1]
-    b.real[n + 1:, n + 1:] = -2 * (odd.T @ scaled_odd)
-    b.imag[:n + 1, n + 1:] = -2 * top[:, n + 1:]
-    b.imag[n + 1:, :n + 1] = b.imag[:n + 1, n + 1:].T
     d = np.sqrt(2) * diagonal  # sum of w (a_j + a_-j)
     d[0] = 2 * diagonal[0]
-    b.real[np.diag_indices(n + 1)] += d
-    b.real[np.arange(n + 1, 2 * n + 1), np.arange(n + 1, 2 * n + 1)] += d[1:]
-    b /= 2 * np.pi
-    return _from_even_odd(b, n)
+    ee = top[:, :n + 1] * (-1 / np.pi)
+    ee[np.diag_indices(n + 1)] += d / (2 * np.pi)
+    oo = (odd.T @ scaled_odd) * (-1 / np.pi)
+    oo[np.diag_indices(n)] += d[1:] / (2 * np.pi)
+    return EvenOddFlexibility(ee, oo, top[:, n + 1:] * (-1 / np.pi))
 
 
-def _contact_force(theta, wheel: Wheel, omega_pass: float, m):
-    """Solve eqs (36)-(41) for F_m, m != 0, with F_0 = Q; return all F_m, N."""
-    f = np.zeros(m.size, dtype=complex)
-    f[m == 0] = wheel.wheel_load
+def _contact_force(theta: EvenOddFlexibility, wheel: Wheel, omega_pass: float, n: int):
+    """Solve eqs (36)-(41) for F_m, m != 0, with F_0 = Q; return (x, y), F'_e = x, F'_o = j y.
+
+    In the even/odd basis the m != 0 equations are the real system
+    [[Theta_ee + D, -C], [C^T, Theta_oo + D]] [x; y] = -Q [Theta_ee[:, 0]; C[0]]
+    (rows and columns j = 1..N; D = diag(1/k_H - 1/(m_w (j Omega)^2)), C the coupling).
+    """
+    x = np.zeros(n + 1)
+    x[0] = wheel.wheel_load
+    y = np.zeros(n)
     if omega_pass == 0:
-        return f
-    dyn = m != 0
-    diag = 1 / wheel.contact_stiffness - 1 / (wheel.wheel_mass * (m[dyn] * omega_pass) ** 2)
-    phi = theta[np.ix_(dyn, dyn)] + np.diag(diag)
-    f[dyn] = np.linalg.solve(phi, -theta[dyn][:, ~dyn][:, 0] * wheel.wheel_load)
-    return f
+        return x, y
+    diag = 1 / wheel.contact_stiffness - 1 / (wheel.wheel_mass * (np.arange(1, n + 1) * omega_pass) ** 2)
+    c = theta.coupling
+    phi = np.empty((2 * n, 2 * n))
+    phi[:n, :n] = theta.even[1:, 1:]
+    phi[:n, n:] = -c[1:]
+    phi[n:, :n] = c[1:].T
+    phi[n:, n:] = theta.odd
+    phi[np.diag_indices(2 * n)] += np.concatenate([diag, diag])
+    rhs = -wheel.wheel_load * np.concatenate([theta.even[1:, 0], c[0]])
+    sol = np.linalg.solve(phi, rhs)
+    x[1:], y[:] = sol[:n], sol[n:]
+    return x, y
+
+
+def _harmonics(x, y):
+    """Complex coefficients c_m, m = -N..N, of c'_e = x, c'_o = j y (x_0 is c_0)."""
+    half = (x[1:] + 1j * y) * math.sqrt(0.5)
+    return np.concatenate([half[::-1].conj(), [complex(x[0])], half])
 
 
 def solve(track: Track, wheel: Wheel = NOMINAL_WHEEL, speed: float = 0.0, *,
@@ -428,15 +478,12 @@ def _solve(track, wheel, v, beam, numerics):
         xi, v, wk, g, ls, n, track.bending_stiffness, track.shear_stiffness, track.mass_per_length,
         track.rotary_inertia, beam == "euler", _workspace(xi.size * (5 * n + 2)))
     theta = _theta(even, odd, scaled, scaled_odd, diagonal)
-    force = _contact_force(theta, wheel, v * 2 * np.pi / ls, m)
-    x = np.sqrt(2) * force[n:].real  # the force in the even/odd basis: F'_e = x, F'_o = j y
-    x[0] = force[n].real
-    y = np.sqrt(2) * force[n + 1:].imag
+    x, y = _contact_force(theta, wheel, v * 2 * np.pi / ls, n)
     keep = np.arange(n + 1) <= (3 * n) // 4
     q, kronrod, gauss, kept = kernels.deflection_and_energy(even, odd, x, y, keep, denominator, h, xi, wk, wg)
     estimates = _error_estimates(kronrod, gauss, kept) if v else {}
-    return Solution(track, wheel, v, beam, numerics, m, force, theta @ force, theta,
-                    xi, wk, q, estimates, gauss_weights=wg, support_force_factor=g, transfer=h)
+    return Solution(track, wheel, v, beam, numerics, m, _harmonics(x, y), _harmonics(*theta.apply(x, y)),
+                    theta, xi, wk, q, estimates, gauss_weights=wg, support_force_factor=g, transfer=h)
 
 
 def _error_estimates(kronrod, gauss, kept):
