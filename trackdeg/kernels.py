@@ -67,16 +67,15 @@ def floquet_term(xi, omega, ls, ei, kag, rho_a, rho_i, euler):
 
 
 @njit(cache=True, error_model="numpy")
-def floquet_sums(xi, omega, ls, ei, kag, rho_a, rho_i, euler):
-    """:func:`floquet_term` at every node (1-D arrays of equal length)."""
-    out = np.empty(xi.size)
+def floquet_sums(xi, omega, ls, ei, kag, rho_a, rho_i, euler, out):
+    """:func:`floquet_term` at every node into ``out`` (1-D arrays of equal length)."""
     for i in range(xi.size):
         out[i] = floquet_term(xi[i], omega[i], ls, ei, kag, rho_a, rho_i, euler)
-    return out
 
 
 @njit(cache=True, error_model="numpy")
-def node_arrays(xi, speed, weights, g, ls, n, ei, kag, rho_a, rho_i, euler, work):
+def node_arrays(xi, speed, weights, g, ls, n, ei, kag, rho_a, rho_i, euler, even, odd, scaled, scaled_odd,
+                denominator, diagonal):
     """Everything the Theta products need, one pass over the nodes.
 
     Parameters
@@ -95,35 +94,24 @@ def node_arrays(xi, speed, weights, g, ls, n, ei, kag, rho_a, rho_i, euler, work
         EI [N m^2], kAG [N], rho A [kg/m], rho I [kg m].
     euler : bool
         Euler-Bernoulli rail (else Timoshenko).
-    work : ndarray
-        Scratch space of at least nodes (5 N_t + 2) floats that the four arrays
-        below are views of (reused from one solve to the next: freshly mapped
-        memory costs a page fault per 4 KiB).
-
-    Returns
-    -------
     even, odd : ndarray, (nodes, N_t + 1) and (nodes, N_t)
-        E_j and O_j [m/N].
+        Filled with E_j and O_j [m/N].
     scaled : ndarray, (nodes, 2 N_t + 1)
-        [Re(w s) E, Im(w s) O], s = g / (1 + g sum_p a_p).
+        Filled with [Re(w s) E, Im(w s) O], s = g / (1 + g sum_p a_p).
     scaled_odd : ndarray, (nodes, N_t)
-        Re(w s) O.
-    denominator : ndarray of complex
-        1 + g sum_p a_p (the Floquet sum over all harmonics).
+        Filled with Re(w s) O.
+    denominator : ndarray of complex, (nodes,)
+        Filled with 1 + g sum_p a_p (the Floquet sum over all harmonics).
     diagonal : ndarray, (N_t + 1,)
-        sum_nodes w E_j [m/N rad/m].
+        Filled with sum_nodes w E_j [m/N rad/m].
+
+    Every kernel called by the solver fills arrays it is given and returns at most
+    floats: boxing a new array calls back into Python, where a Ctrl-C would
+    surface as a SystemError instead of a KeyboardInterrupt.
     """
     nodes = xi.size
     zone = 2 * math.pi / ls
-    size = nodes * (n + 1)
-    even = work[:size].reshape((nodes, n + 1))
-    odd = work[size:size + nodes * n].reshape((nodes, n))
-    size += nodes * n
-    scaled = work[size:size + nodes * (2 * n + 1)].reshape((nodes, 2 * n + 1))
-    size += nodes * (2 * n + 1)
-    scaled_odd = work[size:size + nodes * n].reshape((nodes, n))
-    denominator = np.empty(nodes, dtype=np.complex128)
-    diagonal = np.zeros(n + 1)
+    diagonal[:] = 0.0
     ap = np.empty(n + 1)
     am = np.empty(n + 1)
     for i in range(nodes):
@@ -153,11 +141,10 @@ def node_arrays(xi, speed, weights, g, ls, n, ei, kag, rho_a, rho_i, euler, work
             scaled[i, n + j] = ci * od
             scaled_odd[i, j - 1] = cr * od
             diagonal[j] += w * ev
-    return even, odd, scaled, scaled_odd, denominator, diagonal
 
 
 @njit(cache=True, error_model="numpy")
-def deflection_and_energy(even, odd, x, y, keep, denominator, transfer, xi, wk, wg):
+def deflection_and_energy(even, odd, x, y, keep, denominator, transfer, xi, wk, wg, q):
     """q(xi) and the E_b/c_b integrals, one pass over the nodes.
 
     ``x`` and ``y`` are the contact force in the even/odd basis, F'_e = x and
@@ -165,16 +152,15 @@ def deflection_and_energy(even, odd, x, y, keep, denominator, transfer, xi, wk, 
     sum_m a_m F_m = E x + j O y. ``keep`` (N_t + 1 booleans) marks the
     harmonics kept for the harmonics error estimate.
 
+    ``q`` (complex, one per node) is filled with (sum_m a_m F_m) / denominator [m^2/s].
+
     Returns
     -------
-    q : ndarray of complex
-        (sum_m a_m F_m) / denominator [m^2/s].
     kronrod, gauss, kept : float
         int xi^2 abs(H_s q)^2 d(xi) by the Kronrod and the embedded Gauss weights,
         and by Kronrod with only the kept harmonics [m^2/s^2 rad/m].
     """
     nodes, n1 = even.shape
-    q = np.empty(nodes, dtype=np.complex128)
     kronrod = gauss = kept = 0.0
     for i in range(nodes):
         re = even[i, 0] * x[0]
@@ -199,42 +185,65 @@ def deflection_and_energy(even, odd, x, y, keep, denominator, transfer, xi, wk, 
         kronrod += wk[i] * dens
         gauss += wg[i] * dens
         kept += wk[i] * x2 * (hk.real * hk.real + hk.imag * hk.imag)
-    return q, kronrod, gauss, kept
+    return kronrod, gauss, kept
+
+
+@njit(cache=True, error_model="numpy")
+def _phase_velocity(k, ei, kag, rho_i, mass, k_f):
+    """omega(k)/k [m/s] of the lower branch: (Lambda_T + k_f)(EI k^2 + kAG - rho I w^2) = 0
+    as a quadratic in mu = w^2, its lower root."""
+    k2 = k * k
+    c2 = mass * rho_i
+    c1 = -(kag * rho_i + mass * ei) * k2 - mass * kag - k_f * rho_i
+    c0 = kag * ei * k2 * k2 + k_f * (ei * k2 + kag)
+    mu = (-c1 - math.sqrt(c1 * c1 - 4 * c2 * c0)) / (2 * c2)
+    return math.sqrt(mu) / k
 
 
 @njit(cache=True, error_model="numpy")
 def min_phase_velocity(ei, kag, rho_i, mass, k_f, points):
-    """min over k in [1e-2, 1e3] rad/m (``points`` log-spaced) of omega(k)/k, m/s, of the Timoshenko
-    beam of mass ``mass`` [kg/m] on a smeared foundation ``k_f`` [N/m^2] (rail.critical_speed).
+    """min over k in [1e-2, 1e3] rad/m of omega(k)/k, m/s, of the Timoshenko beam of mass
+    ``mass`` [kg/m] on a smeared foundation ``k_f`` [N/m^2] (rail.critical_speed).
 
-    (Lambda_T + k_f)(EI k^2 + kAG - rho I w^2) = 0 as a quadratic in mu = w^2, its lower root.
+    The least of ``points`` log-spaced values, refined by golden-section search in
+    log k between its neighbours (to 1e-12 in log k).
     """
-    c2 = mass * rho_i
-    best = np.inf
-    step = 10.0 ** (5.0 / (points - 1))
-    k = 1e-2
-    for _ in range(points):
-        k2 = k * k
-        c1 = -(kag * rho_i + mass * ei) * k2 - mass * kag - k_f * rho_i
-        c0 = kag * ei * k2 * k2 + k_f * (ei * k2 + kag)
-        mu = (-c1 - math.sqrt(c1 * c1 - 4 * c2 * c0)) / (2 * c2)
-        best = min(best, math.sqrt(mu) / k)
-        k *= step
-    return best
+    step = math.log(1e5) / (points - 1)
+    best, at = np.inf, 0
+    for i in range(points):
+        c = _phase_velocity(1e-2 * math.exp(step * i), ei, kag, rho_i, mass, k_f)
+        if c < best:
+            best, at = c, i
+    lo = math.log(1e-2) + step * max(at - 1, 0)
+    hi = math.log(1e-2) + step * min(at + 1, points - 1)
+    ratio = (math.sqrt(5) - 1) / 2
+    x1, x2 = hi - ratio * (hi - lo), lo + ratio * (hi - lo)
+    f1 = _phase_velocity(math.exp(x1), ei, kag, rho_i, mass, k_f)
+    f2 = _phase_velocity(math.exp(x2), ei, kag, rho_i, mass, k_f)
+    while hi - lo > 1e-12:
+        if f1 < f2:
+            hi, x2, f2 = x2, x1, f1
+            x1 = hi - ratio * (hi - lo)
+            f1 = _phase_velocity(math.exp(x1), ei, kag, rho_i, mass, k_f)
+        else:
+            lo, x1, f1 = x1, x2, f2
+            x2 = lo + ratio * (hi - lo)
+            f2 = _phase_velocity(math.exp(x2), ei, kag, rho_i, mass, k_f)
+    return min(best, f1, f2)
 
 
 @njit(cache=True, error_model="numpy")
-def rail_pole_roots(zone, zones, c2, beta, gamma, delta, euler_c):
+def rail_pole_roots(zone, zones, c2, beta, gamma, delta, euler_c, out):
     """The real roots xi in (0, zones zone) of the quartics of quadrature.rail_poles, sorted, rad/m.
 
     For p = 1..zones, A4 xi^4 + A3 xi^3 + A2 xi^2 + A1 xi + A0 = 0 with
     A4 = c2 - beta + gamma, A3 = (2 beta - 4 c2) P, A2 = (6 c2 - beta) P^2 - delta,
     A1 = -4 c2 P^3, A0 = c2 P^4, P = p zone; two roots each by six Newton steps from
     the Euler-Bernoulli roots P - xi = -+ c sqrt(xi), ``euler_c`` = c; and the root
-    sqrt(delta / A4) of p = 0. Snapped to 1e-9 of a zone.
+    sqrt(delta / A4) of p = 0. Snapped to 1e-9 of a zone, into ``out`` (2 zones + 1
+    floats, unsorted); returns how many.
     """
     a4 = c2 - beta + gamma
-    out = np.empty(2 * zones + 1)
     out[0] = math.sqrt(delta / a4)
     count = 1
     for p in range(1, zones + 1):
@@ -254,15 +263,18 @@ def rail_pole_roots(zone, zones, c2, beta, gamma, delta, euler_c):
                 out[count] = x
                 count += 1
     snap = 1e-9 * zone
-    out = np.round(out[:count] / snap) * snap
-    return np.sort(out)
+    for i in range(count):
+        out[i] = np.rint(out[i] / snap) * snap
+    return count
 
 
 @njit(cache=True, error_model="numpy")
-def panel_nodes(edges, breakpoints, min_width, nodes, kronrod, gauss):
+def panel_nodes(edges, breakpoints, min_width, nodes, kronrod, gauss, xi, wk, wg):
     """Gauss-Kronrod nodes and weights on the panels between the union of ``edges`` and
     ``breakpoints`` (quadrature.xi_grid): an edge closer than ``min_width`` to the one
     before it is dropped, the last edge is kept. ``nodes``, ``kronrod``, ``gauss``: the rule on [-1, 1].
+    Fills ``xi``, ``wk``, ``wg`` (room for (edges + breakpoints - 1) rule nodes) and returns
+    how many nodes.
     """
     merged = np.unique(np.concatenate((edges, breakpoints)))
     kept = np.empty(merged.size)
@@ -274,9 +286,6 @@ def panel_nodes(edges, breakpoints, min_width, nodes, kronrod, gauss):
             count += 1
         previous = merged[i]
     rule = nodes.size
-    xi = np.empty((count - 1) * rule)
-    wk = np.empty_like(xi)
-    wg = np.empty_like(xi)
     for p in range(count - 1):
         half = (kept[p + 1] - kept[p]) / 2
         mid = (kept[p + 1] + kept[p]) / 2
@@ -284,4 +293,4 @@ def panel_nodes(edges, breakpoints, min_width, nodes, kronrod, gauss):
             xi[p * rule + r] = mid + half * nodes[r]
             wk[p * rule + r] = half * kronrod[r]
             wg[p * rule + r] = half * gauss[r]
-    return xi, wk, wg
+    return (count - 1) * rule

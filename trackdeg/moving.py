@@ -17,6 +17,7 @@ quasi-static limit). Signs: displacement and force positive downward, F_0 = +Q
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import functools
 import math
@@ -41,14 +42,24 @@ def _blas() -> ThreadpoolController:
     return ThreadpoolController()
 
 
+@contextlib.contextmanager
 def one_blas_thread():
-    """Context manager running BLAS on one thread (about 15 us to enter).
+    """Context manager running BLAS on one thread (a few us to enter).
 
     The solver's matrices are small: threading them slows the solver several
     times on a machine with few cores, so every solve runs single-threaded;
     parallelism belongs one level up, over cases (:func:`trackdeg.sweep`).
+    Only the BLAS libraries not already on one thread are changed (and restored).
     """
-    return _blas().limit(limits=1)
+    changed = [(lib, n) for lib in _blas().lib_controllers
+               if lib.user_api == "blas" and (n := lib.num_threads) != 1]
+    for lib, _ in changed:
+        lib.set_num_threads(1)
+    try:
+        yield
+    finally:
+        for lib, n in changed:
+            lib.set_num_threads(n)
 
 
 GAUSS_KRONROD_RATIO = 10.0
@@ -457,12 +468,21 @@ def solve(track: Track, wheel: Wheel = NOMINAL_WHEEL, speed: float = 0.0, *,
 _WORK = threading.local()
 
 
-def _workspace(size):
-    """A scratch array of at least ``size`` floats, this thread's, reused across solves."""
+def _workspace(nodes, n):
+    """Scratch arrays E, O (nodes x N+1, N), [Re(w s) E, Im(w s) O] and Re(w s) O (nodes x 2N+1, N).
+
+    Views of one array of this thread, reused across solves: freshly mapped
+    memory costs a page fault per 4 KiB, more than the arithmetic here.
+    """
+    size = nodes * (5 * n + 2)
     work = getattr(_WORK, "array", None)
     if work is None or work.size < size:
         work = _WORK.array = np.empty(max(size, 2 * getattr(work, "size", 0)))
-    return work
+    out, start = [], 0
+    for cols in (n + 1, n, 2 * n + 1, n):
+        out.append(work[start:start + nodes * cols].reshape(nodes, cols))
+        start += nodes * cols
+    return out
 
 
 def _solve(track, wheel, v, beam, numerics):
@@ -474,13 +494,15 @@ def _solve(track, wheel, v, beam, numerics):
     xi, wk, wg = xi_grid(ls, zones, numerics.panels_per_zone, numerics.tail_panels, poles)
     g, h = support_parts(track, v * xi)
     g /= ls
-    even, odd, scaled, scaled_odd, denominator, diagonal = kernels.node_arrays(
-        xi, v, wk, g, ls, n, track.bending_stiffness, track.shear_stiffness, track.mass_per_length,
-        track.rotary_inertia, beam == "euler", _workspace(xi.size * (5 * n + 2)))
+    even, odd, scaled, scaled_odd = _workspace(xi.size, n)
+    denominator, diagonal = np.empty(xi.size, dtype=complex), np.empty(n + 1)
+    kernels.node_arrays(xi, v, wk, g, ls, n, track.bending_stiffness, track.shear_stiffness, track.mass_per_length,
+                        track.rotary_inertia, beam == "euler", even, odd, scaled, scaled_odd, denominator, diagonal)
     theta = _theta(even, odd, scaled, scaled_odd, diagonal)
     x, y = _contact_force(theta, wheel, v * 2 * np.pi / ls, n)
     keep = np.arange(n + 1) <= (3 * n) // 4
-    q, kronrod, gauss, kept = kernels.deflection_and_energy(even, odd, x, y, keep, denominator, h, xi, wk, wg)
+    q = np.empty(xi.size, dtype=complex)
+    kronrod, gauss, kept = kernels.deflection_and_energy(even, odd, x, y, keep, denominator, h, xi, wk, wg, q)
     estimates = _error_estimates(kronrod, gauss, kept) if v else {}
     return Solution(track, wheel, v, beam, numerics, m, _harmonics(x, y), _harmonics(*theta.apply(x, y)),
                     theta, xi, wk, q, estimates, gauss_weights=wg, support_force_factor=g, transfer=h)

@@ -16,6 +16,7 @@ from __future__ import annotations
 import contextlib
 import contextvars
 import dataclasses
+import functools
 import math
 import numbers
 import types
@@ -180,10 +181,17 @@ _DERIVED = {"shear_modulus": ("youngs_modulus", "poisson_ratio"), "contact_stiff
 
 def _validate(obj) -> None:
     """Check and convert every described field of ``obj`` (a frozen dataclass) in place."""
-    for f in dataclasses.fields(obj):
-        value = getattr(obj, f.name)
-        if "info" in f.metadata and not (value is None and f.name in _DERIVED):
-            object.__setattr__(obj, f.name, check_parameter(f.name, value))
+    for name, info in _described_fields(type(obj)):
+        value = getattr(obj, name)
+        if not (value is None and name in _DERIVED):
+            object.__setattr__(obj, name, check_parameter(name, value, info))
+
+
+@functools.cache
+def _described_fields(cls) -> tuple:
+    """(name, ParameterInfo) of the fields of dataclass ``cls`` that carry one."""
+    return tuple((f.name, dataclasses.replace(f.metadata["info"], name=f.name))
+                 for f in dataclasses.fields(cls) if "info" in f.metadata)
 
 
 STEEL_POISSON_RATIO = 0.3
@@ -464,7 +472,7 @@ def with_parameters(track: Track, wheel: Wheel, **values) -> tuple[Track, Wheel]
             values[derived] = None
     t = {k: v for k, v in values.items() if k in TRACK_PARAMETERS}
     w = {k: v for k, v in values.items() if k in WHEEL_PARAMETERS}
-    return dataclasses.replace(track, **t), dataclasses.replace(wheel, **w)
+    return (dataclasses.replace(track, **t) if t else track), (dataclasses.replace(wheel, **w) if w else wheel)
 
 
 def track_and_wheel(namespace: dict, track: Track = NOMINAL_TRACK,

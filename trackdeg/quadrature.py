@@ -63,11 +63,15 @@ def xi_grid(sleeper_spacing: float, zones: int, panels_per_zone: int, tail_panel
     if breakpoints is None or len(breakpoints) == 0:
         return _uniform_grid(sleeper_spacing, zones, panels_per_zone, tail_panels)
     xi_max = zones * 2 * np.pi / sleeper_spacing
-    head = kernels.panel_nodes(_edges(xi_max, zones * panels_per_zone), np.asarray(breakpoints, dtype=float),
-                               1e-3 * xi_max / (zones * panels_per_zone),
-                               KRONROD_NODES, KRONROD_WEIGHTS, GAUSS_WEIGHTS)
+    edges, breakpoints = _edges(xi_max, zones * panels_per_zone), np.asarray(breakpoints, dtype=float)
     tail = _uniform_grid(sleeper_spacing, zones, 1, tail_panels, head=False)
-    return tuple(np.concatenate([h, t]) for h, t in zip(head, tail))
+    room = (edges.size + breakpoints.size - 1) * KRONROD_NODES.size
+    out = np.empty((3, room + tail[0].size))
+    count = kernels.panel_nodes(edges, breakpoints, 1e-3 * xi_max / (zones * panels_per_zone),
+                                KRONROD_NODES, KRONROD_WEIGHTS, GAUSS_WEIGHTS, *out)
+    for row, t in zip(out, tail):
+        row[count:count + t.size] = t
+    return tuple(out[:, :count + tail[0].size])
 
 
 @functools.lru_cache(maxsize=64)
@@ -115,4 +119,6 @@ def rail_poles(track, beam: str, speed: float, zones: int):
     # Lambda = 0 with u = (p z - xi)^2 is A4 xi^4 + A3 xi^3 + A2 xi^2 + A1 xi + A0 = 0;
     # Euler: p z - xi = -+ c sqrt(xi); snapped to 1e-9 of a zone: a speed that differs
     # in the last bit (km/h or m/s) gives the same panels
-    return kernels.rail_pole_roots(z, zones, c2, beta, gamma, delta, (rho_a * v2 / ei) ** 0.25)
+    out = np.empty(2 * zones + 1)
+    count = kernels.rail_pole_roots(z, zones, c2, beta, gamma, delta, (rho_a * v2 / ei) ** 0.25, out)
+    return np.sort(out[:count])

@@ -110,8 +110,9 @@ def floquet_sum(track: Track, beam: str, xi, omega):
     xi = np.asarray(xi, dtype=float)
     omega = np.broadcast_to(np.asarray(omega, dtype=float), xi.shape)
     euler = check_beam(beam) == "euler"
-    out = kernels.floquet_sums(np.ravel(xi), np.ravel(omega), track.sleeper_spacing, track.bending_stiffness,
-                               track.shear_stiffness, track.mass_per_length, track.rotary_inertia, euler)
+    out = np.empty(xi.size)
+    kernels.floquet_sums(np.ravel(xi), np.ravel(omega), track.sleeper_spacing, track.bending_stiffness,
+                         track.shear_stiffness, track.mass_per_length, track.rotary_inertia, euler, out)
     return out.reshape(xi.shape)
 
 
@@ -200,4 +201,4 @@ def critical_speed(track: Track, beam: str = "timoshenko") -> float:
     ei = track.bending_stiffness
     if beam == "euler":
         return float((4 * k_f * ei / mass**2) ** 0.25)
-    return float(kernels.min_phase_velocity(ei, track.shear_stiffness, track.rotary_inertia, mass, k_f, 4000))
+    return float(kernels.min_phase_velocity(ei, track.shear_stiffness, track.rotary_inertia, mass, k_f, 200))

@@ -65,7 +65,11 @@ class Plan:
 
     def matrix(self, start: int, stop: int) -> np.ndarray:
         """Values (SI) of the cases ``start:stop`` of the flat (C-order) index, one row per case."""
-        idx = np.unravel_index(np.arange(start, stop), self.shape)
+        return self.rows(np.arange(start, stop))
+
+    def rows(self, cases: np.ndarray) -> np.ndarray:
+        """Values (SI) of the cases of flat (C-order) indices ``cases``, one row per case."""
+        idx = np.unravel_index(cases, self.shape)
         cols = []
         for (dim, values), ix in zip(self.dims, idx):
             if values is None:
@@ -220,20 +224,23 @@ def unsolvable(plan: Plan) -> tuple[np.ndarray, str]:
     v_cr = np.empty(track_shape)
     speeds = np.empty(track_shape) if plan.speed_name in plan.sample else None
     names = [n for n in plan.columns if n != "speed"]
-    for flat in range(int(np.prod(track_shape, dtype=np.int64))):
-        idx = np.unravel_index(flat, track_shape)
-        full = [0] * len(shape)
+    n_tracks = int(np.prod(track_shape, dtype=np.int64))
+    for first in range(0, n_tracks, 65536):  # the rows of a block at once
+        idx = np.unravel_index(np.arange(first, min(n_tracks, first + 65536)), track_shape)
+        full = [np.zeros_like(idx[0]) if k == speed_axis else None for k in range(len(shape))]
         for k, i in zip(track_axes, idx):
             full[k] = i
-        row = plan.matrix(int(np.ravel_multi_index(full, shape)), int(np.ravel_multi_index(full, shape)) + 1)[0]
-        case = dict(zip(plan.columns, row.tolist()))
-        if speeds is not None:
-            speeds[idx] = case["speed"]
-        try:
-            t, _ = with_parameters(plan.track, plan.wheel, **{n: case[n] for n in names})
-        except ValueError as exc:
-            raise ValueError(f"{plan.describe(int(np.ravel_multi_index(full, shape)))}: {exc}") from None
-        v_cr[idx] = critical_speed(t, plan.beam)
+        flat = np.ravel_multi_index(full, shape)
+        for j, row in enumerate(plan.rows(flat).tolist()):
+            case = dict(zip(plan.columns, row))
+            at = tuple(i[j] for i in idx)
+            if speeds is not None:
+                speeds[at] = case["speed"]
+            try:
+                t, _ = with_parameters(plan.track, plan.wheel, **{n: case[n] for n in names})
+            except ValueError as exc:
+                raise ValueError(f"{plan.describe(int(flat[j]))}: {exc}") from None
+            v_cr[at] = critical_speed(t, plan.beam)
     if speed_axis is not None:
         v_cr = np.expand_dims(v_cr, speed_axis)
         v = (plan.dims[speed_axis][1] * to_si(plan.speed_name)).reshape(
