@@ -17,19 +17,22 @@ quasi-static limit). Signs: displacement and force positive downward, F_0 = +Q
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import functools
 import math
 import numbers
+import threading
 import warnings
 from dataclasses import dataclass
 
 import numpy as np
 from threadpoolctl import ThreadpoolController
 
+from . import kernels
 from .parameters import NOMINAL_WHEEL, Track, Wheel
 from .quadrature import GAUSS_WEIGHTS, KRONROD_NODES, KRONROD_WEIGHTS, rail_poles, xi_grid  # noqa: F401
-from .rail import check_beam, critical_speed, floquet_sum, operator_coefficients
+from .rail import check_beam, critical_speed
 from .supports import sleeper_transfer, support_parts
 
 SPEED_UNIT_WARNING = 120.0
@@ -40,14 +43,24 @@ def _blas() -> ThreadpoolController:
     return ThreadpoolController()
 
 
+@contextlib.contextmanager
 def one_blas_thread():
-    """Context manager running BLAS on one thread (about 15 us to enter).
+    """Context manager running BLAS on one thread (a few us to enter).
 
     The solver's matrices are small: threading them slows the solver several
     times on a machine with few cores, so every solve runs single-threaded;
     parallelism belongs one level up, over cases (:func:`trackdeg.sweep`).
+    Only the BLAS libraries not already on one thread are changed (and restored).
     """
-    return _blas().limit(limits=1)
+    changed = [(lib, n) for lib in _blas().lib_controllers
+               if lib.user_api == "blas" and (n := lib.num_threads) != 1]
+    for lib, _ in changed:
+        lib.set_num_threads(1)
+    try:
+        yield
+    finally:
+        for lib, n in changed:
+            lib.set_num_threads(n)
 
 
 GAUSS_KRONROD_RATIO = 10.0
@@ -199,8 +212,9 @@ class Solution:
         Fourier coefficients F_m of the contact force, N (eq 9); F_0 = Q.
     rail_deflection : ndarray of complex
         Coefficients u_m of the rail deflection at the contact point, m (eq 33 at x = vt).
-    flexibility : ndarray of complex, (2N+1, 2N+1)
-        theta(0)/v = (1/2 pi) int Theta d(omega/v), m/N (eq 34).
+    even_odd_flexibility : EvenOddFlexibility
+        theta(0)/v = (1/2 pi) int Theta d(omega/v), m/N (eq 34), as three real blocks;
+        the property ``flexibility`` assembles the complex (2N+1, 2N+1) matrix.
     xi, weights : ndarray
         Quadrature nodes over omega/v (rad/m, >= 0) and Kronrod weights.
     support_deflection : ndarray of complex
@@ -213,8 +227,6 @@ class Solution:
         The other outputs: :func:`trackdeg.accuracy.output_errors`.
     gauss_weights : ndarray
         Embedded Gauss weights at the nodes (rad/m; zero at the Kronrod-only nodes).
-    inverse_operator : ndarray, (nodes, 2N+1)
-        a_m(xi) = 1/Lambda_m, m/N, real (eqs 25-26).
     support_force_factor : ndarray of complex
         g = G(omega)/l_s at the nodes, N/m^2 (eqs 22, 30).
     transfer : ndarray of complex
@@ -229,15 +241,19 @@ class Solution:
     harmonic_index: np.ndarray
     contact_force: np.ndarray
     rail_deflection: np.ndarray
-    flexibility: np.ndarray
+    even_odd_flexibility: EvenOddFlexibility
     xi: np.ndarray
     weights: np.ndarray
     support_deflection: np.ndarray
     error_estimates: dict
     gauss_weights: np.ndarray | None = None
-    inverse_operator: np.ndarray | None = dataclasses.field(default=None, repr=False)
     support_force_factor: np.ndarray | None = dataclasses.field(default=None, repr=False)
     transfer: np.ndarray | None = dataclasses.field(default=None, repr=False)
+
+    @property
+    def flexibility(self) -> np.ndarray:
+        """theta(0)/v, complex (2N+1, 2N+1), m/N (eq 34), assembled from :attr:`even_odd_flexibility`."""
+        return self.even_odd_flexibility.matrix()
 
     @property
     def period(self) -> float:
@@ -322,59 +338,103 @@ def _uniform_series(coefficients, m, samples):
     return np.fft.ifft(spectrum).real * samples
 
 
-def _inverse_operator(track, beam, xi, omega, m):
-    """a_m(xi) = 1/Lambda(2 pi m / l_s - xi, omega), real (nodes x harmonics), m/N (eqs 25-26, 30).
+def _from_even_odd(b, n):
+    """The matrix T^T b T in harmonic order m = -N_t..N_t, from ``b`` in the even/odd order.
 
-    The rational form of :func:`trackdeg.rail.operator_coefficients` with the
-    wavenumber scaled so that no pass over the array is spent on constants:
-    Timoshenko, U = kAG k^2, a = (U + kAG d / EI) / ((U + kAG c1 / c2) U + kAG^2 c0 / c2);
-    Euler-Bernoulli, U = sqrt(EI) k^2, a = 1 / (U^2 + c0).
+    T maps x_m to (x_e, x_o): x_e,0 = x_0, x_e,j = (x_j + x_-j)/sqrt 2, x_o,j = (x_j - x_-j)/sqrt 2.
     """
-    e, d, c2, c1, c0 = operator_coefficients(track, beam, omega)
-    scale = math.sqrt(track.shear_stiffness if e else math.sqrt(track.bending_stiffness))
-    u = np.subtract.outer(-scale * xi, (-scale * 2 * np.pi / track.sleeper_spacing) * m)
-    np.multiply(u, u, out=u)
-    if not e:
-        np.multiply(u, u, out=u)
-        u += c0[:, None]
-        return np.reciprocal(u, out=u)
-    kag = track.shear_stiffness
-    den = u + (kag / c2) * c1[:, None]
-    den *= u
-    den += (kag * kag / c2) * c0[:, None]
-    u += (kag / e) * d[:, None]
-    return np.divide(u, den, out=u)
+    r = math.sqrt(0.5)
+    cols = np.empty_like(b)
+    cols[:, n] = b[:, 0]
+    cols[:, n + 1:] = (b[:, 1:n + 1] + b[:, n + 1:]) * r
+    cols[:, n - 1::-1] = (b[:, 1:n + 1] - b[:, n + 1:]) * r
+    out = np.empty_like(b)
+    out[n] = cols[0]
+    out[n + 1:] = (cols[1:n + 1] + cols[n + 1:]) * r
+    out[n - 1::-1] = (cols[1:n + 1] - cols[n + 1:]) * r
+    return out
 
 
-def _theta(a, s, weights):
+@dataclass(frozen=True)
+class EvenOddFlexibility:
+    """theta(0)/v (eq 34) in the even/odd combinations of the harmonics, three real blocks, m/N.
+
+    With T the orthogonal map x_m -> (x_e, x_o), x_e,0 = x_0, x_e,j = (x_j + x_-j)/sqrt 2,
+    x_o,j = (x_j - x_-j)/sqrt 2 (j = 1..N), the reality of the response makes
+    T Theta T^T = [[even, j coupling], [j coupling^T, odd]] with real blocks; a
+    real (in time) force has F'_e = x and F'_o = j y with x, y real.
+    """
+
+    even: np.ndarray       # (N+1, N+1)
+    odd: np.ndarray        # (N, N)
+    coupling: np.ndarray   # (N+1, N)
+
+    def apply(self, x, y):
+        """(u_e, w): Theta F in the even/odd basis for F'_e = x, F'_o = j y; u'_e = u_e, u'_o = j w."""
+        return self.even @ x - self.coupling @ y, self.coupling.T @ x + self.odd @ y
+
+    def matrix(self):
+        """Theta, complex (2N+1, 2N+1), harmonics m = -N..N."""
+        n = self.odd.shape[0]
+        b = np.zeros((2 * n + 1, 2 * n + 1), dtype=complex)
+        b.real[:n + 1, :n + 1] = self.even
+        b.real[n + 1:, n + 1:] = self.odd
+        b.imag[:n + 1, n + 1:] = self.coupling
+        b.imag[n + 1:, :n + 1] = self.coupling.T
+        return _from_even_odd(b, n)
+
+
+def _theta(even, odd, scaled, scaled_odd, diagonal) -> EvenOddFlexibility:
     """(1/2 pi) int Theta d(xi) over xi in R, Theta = diag(a) - s a a^T (eqs 30-34).
 
-    ``a`` is real (the free rail is undamped), so the rank-one part is one real
-    matrix product; the nodes xi >= 0 are folded by reality,
-    Theta_mn(-xi) = conj(Theta_-m,-n(xi)).
+    ``a`` is real (the free rail is undamped) and the nodes xi >= 0 are folded by
+    reality, Theta_mn(-xi) = conj(Theta_-m,-n(xi)). In the even/odd combinations of
+    the harmonics (:mod:`trackdeg.kernels`) the folded integral splits into three
+    real products: E^T Re(w s) E and O^T Re(w s) O (the real part, even-even and
+    odd-odd) and E^T Im(w s) O (the imaginary part, even-odd); a third of the
+    flops of the one product a^T [Re(w s) a, Im(w s) a].
     """
-    c = weights * s
-    n = a.shape[1]
-    scaled = np.empty((a.shape[0], 2 * n))
-    np.multiply(a, c.real[:, None], out=scaled[:, :n])
-    np.multiply(a, c.imag[:, None], out=scaled[:, n:])
-    prod = a.T @ scaled
-    half = -(prod[:, :n] + 1j * prod[:, n:])
-    half[np.diag_indices(n)] += weights @ a
-    return (half + half[::-1, ::-1].conj()) / (2 * np.pi)
+    n = odd.shape[1]
+    top = even.T @ scaled
+    d = np.sqrt(2) * diagonal  # sum of w (a_j + a_-j)
+    d[0] = 2 * diagonal[0]
+    ee = top[:, :n + 1] * (-1 / np.pi)
+    ee[np.diag_indices(n + 1)] += d / (2 * np.pi)
+    oo = (odd.T @ scaled_odd) * (-1 / np.pi)
+    oo[np.diag_indices(n)] += d[1:] / (2 * np.pi)
+    return EvenOddFlexibility(ee, oo, top[:, n + 1:] * (-1 / np.pi))
 
 
-def _contact_force(theta, wheel: Wheel, omega_pass: float, m):
-    """Solve eqs (36)-(41) for F_m, m != 0, with F_0 = Q; return all F_m, N."""
-    f = np.zeros(m.size, dtype=complex)
-    f[m == 0] = wheel.wheel_load
+def _contact_force(theta: EvenOddFlexibility, wheel: Wheel, omega_pass: float, n: int):
+    """Solve eqs (36)-(41) for F_m, m != 0, with F_0 = Q; return (x, y), F'_e = x, F'_o = j y.
+
+    In the even/odd basis the m != 0 equations are the real system
+    [[Theta_ee + D, -C], [C^T, Theta_oo + D]] [x; y] = -Q [Theta_ee[:, 0]; C[0]]
+    (rows and columns j = 1..N; D = diag(1/k_H - 1/(m_w (j Omega)^2)), C the coupling).
+    """
+    x = np.zeros(n + 1)
+    x[0] = wheel.wheel_load
+    y = np.zeros(n)
     if omega_pass == 0:
-        return f
-    dyn = m != 0
-    diag = 1 / wheel.contact_stiffness - 1 / (wheel.wheel_mass * (m[dyn] * omega_pass) ** 2)
-    phi = theta[np.ix_(dyn, dyn)] + np.diag(diag)
-    f[dyn] = np.linalg.solve(phi, -theta[dyn][:, ~dyn][:, 0] * wheel.wheel_load)
-    return f
+        return x, y
+    diag = 1 / wheel.contact_stiffness - 1 / (wheel.wheel_mass * (np.arange(1, n + 1) * omega_pass) ** 2)
+    c = theta.coupling
+    phi = np.empty((2 * n, 2 * n))
+    phi[:n, :n] = theta.even[1:, 1:]
+    phi[:n, n:] = -c[1:]
+    phi[n:, :n] = c[1:].T
+    phi[n:, n:] = theta.odd
+    phi[np.diag_indices(2 * n)] += np.concatenate([diag, diag])
+    rhs = -wheel.wheel_load * np.concatenate([theta.even[1:, 0], c[0]])
+    sol = np.linalg.solve(phi, rhs)
+    x[1:], y[:] = sol[:n], sol[n:]
+    return x, y
+
+
+def _harmonics(x, y):
+    """Complex coefficients c_m, m = -N..N, of c'_e = x, c'_o = j y (x_0 is c_0)."""
+    half = (x[1:] + 1j * y) * math.sqrt(0.5)
+    return np.concatenate([half[::-1].conj(), [complex(x[0])], half])
 
 
 def solve(track: Track, wheel: Wheel = NOMINAL_WHEEL, speed: float = 0.0, *,
@@ -430,33 +490,55 @@ def solve_quietly(track: Track, wheel: Wheel, speed: float, beam: str, numerics:
         return _solve(track, wheel, v, beam, numerics)
 
 
+_WORK = threading.local()
+
+
+def _workspace(nodes, n):
+    """Scratch arrays E, O (nodes x N+1, N), [Re(w s) E, Im(w s) O] and Re(w s) O (nodes x 2N+1, N).
+
+    Views of one array of this thread, reused across solves: freshly mapped
+    memory costs a page fault per 4 KiB, more than the arithmetic here.
+    """
+    size = nodes * (5 * n + 2)
+    work = getattr(_WORK, "array", None)
+    if work is None or work.size < size:
+        work = _WORK.array = np.empty(max(size, 2 * getattr(work, "size", 0)))
+    out, start = [], 0
+    for cols in (n + 1, n, 2 * n + 1, n):
+        out.append(work[start:start + nodes * cols].reshape(nodes, cols))
+        start += nodes * cols
+    return out
+
+
 def _solve(track, wheel, v, beam, numerics):
     n = numerics.harmonics_for(v, track.sleeper_spacing)
     m = np.arange(-n, n + 1)
     zones = n + numerics.extra_zones
+    ls = track.sleeper_spacing
     poles = rail_poles(track, beam, v, zones) if numerics.breakpoints else None
-    xi, wk, wg = xi_grid(track.sleeper_spacing, zones, numerics.panels_per_zone, numerics.tail_panels, poles)
-    omega = v * xi
-    a = _inverse_operator(track, beam, xi, omega, m)
-    g, h = support_parts(track, omega)
-    g /= track.sleeper_spacing
-    denominator = 1 + g * floquet_sum(track, beam, xi, omega)
-    theta = _theta(a, g / denominator, wk)
-    force = _contact_force(theta, wheel, v * 2 * np.pi / track.sleeper_spacing, m)
-    top = np.abs(m) > (3 * n) // 4
-    rhs = np.stack([force.real, force.imag, np.where(top, 0, force).real, np.where(top, 0, force).imag], 1)
-    prod = a @ rhs
-    q = (prod[:, 0] + 1j * prod[:, 1]) / denominator
-    q_kept = (prod[:, 2] + 1j * prod[:, 3]) / denominator
-    estimates = _error_estimates(xi**2 * np.abs(h * q) ** 2, xi**2 * np.abs(h * q_kept) ** 2, wk, wg) if v else {}
-    return Solution(track, wheel, v, beam, numerics, m, force, theta @ force, theta,
-                    xi, wk, q, estimates, gauss_weights=wg, inverse_operator=a,
-                    support_force_factor=g, transfer=h)
+    xi, wk, wg = xi_grid(ls, zones, numerics.panels_per_zone, numerics.tail_panels, poles)
+    g, h = support_parts(track, v * xi)
+    g /= ls
+    even, odd, scaled, scaled_odd = _workspace(xi.size, n)
+    denominator, diagonal = np.empty(xi.size, dtype=complex), np.empty(n + 1)
+    kernels.node_arrays(xi, v, wk, g, ls, n, track.bending_stiffness, track.shear_stiffness, track.mass_per_length,
+                        track.rotary_inertia, beam == "euler", even, odd, scaled, scaled_odd, denominator, diagonal)
+    theta = _theta(even, odd, scaled, scaled_odd, diagonal)
+    x, y = _contact_force(theta, wheel, v * 2 * np.pi / ls, n)
+    keep = np.arange(n + 1) <= (3 * n) // 4
+    q = np.empty(xi.size, dtype=complex)
+    kronrod, gauss, kept = kernels.deflection_and_energy(even, odd, x, y, keep, denominator, h, xi, wk, wg, q)
+    estimates = _error_estimates(kronrod, gauss, kept) if v else {}
+    return Solution(track, wheel, v, beam, numerics, m, _harmonics(x, y), _harmonics(*theta.apply(x, y)),
+                    theta, xi, wk, q, estimates, gauss_weights=wg, support_force_factor=g, transfer=h)
 
 
-def _error_estimates(density, density_kept, wk, wg):
+def _error_estimates(kronrod, gauss, kept):
     """Relative error estimates of the ballast dissipation E_b/c_b (eq 43).
 
+    From the integral of xi^2 abs(H_s q)^2 by the Kronrod weights (``kronrod``),
+    by the embedded Gauss weights (``gauss``) and by the Kronrod weights with the
+    top harmonics of the contact force left out (``kept``):
     "quadrature": the 15-point Kronrod result against the embedded 7-point
     Gauss one, from the same nodes, divided by GAUSS_KRONROD_RATIO: the Kronrod
     rule is far more accurate than the Gauss rule, and over random Table 1
@@ -466,9 +548,8 @@ def _error_estimates(density, density_kept, wk, wg):
     harmonics 3 N_t/4 < abs(m) <= N_t (the dissipation with them left out, against
     the whole). Estimates of the other outputs: :func:`trackdeg.accuracy.output_errors`.
     """
-    full = wk @ density
-    return {"quadrature": float(abs(wg @ density - full) / full) / GAUSS_KRONROD_RATIO,
-            "harmonics": float(abs(wk @ density_kept - full) / full)}
+    return {"quadrature": float(abs(gauss - kronrod) / kronrod) / GAUSS_KRONROD_RATIO,
+            "harmonics": float(abs(kept - kronrod) / kronrod)}
 
 
 def harmonics_advice(solution: Solution) -> str:

@@ -16,6 +16,7 @@ from __future__ import annotations
 import contextlib
 import contextvars
 import dataclasses
+import functools
 import math
 import numbers
 import types
@@ -128,20 +129,8 @@ def _slip_hint(info: ParameterInfo, x: float) -> str:
     return ""
 
 
-def check_parameter(name: str, value: object, info: ParameterInfo | None = None) -> float:
-    """Return ``value`` as a float in the unit of parameter ``name``, or raise ValueError.
-
-    Accepted: real numbers (int, float, NumPy scalars) and strings holding one
-    (``"50e6"``, as YAML 1.1 reads an exponent without a dot), converted with
-    :func:`float`. Refused, with a message naming the parameter, its unit and
-    the valid range: booleans, other strings and types, NaN and infinities,
-    values <= 0 (< 0 where zero is allowed) and values outside the plausible
-    range (the message suggests the unit slip, e.g. MN/m for N/m). Values are
-    quoted as the user gave them.
-    """
-    info = info or parameter_info(name)
-    if getattr(value, "ndim", None) == 0 and hasattr(value, "item"):  # 0-d array
-        value = value.item()
+def _checked_number(name: str, value: object, info: ParameterInfo) -> float:
+    """``value`` as a finite float >= 0 (> 0 unless zero is allowed), or ValueError (check_parameter)."""
     where = f"{name} (in {info.units}, valid {info.range_text()})"
     if isinstance(value, str):
         try:
@@ -158,6 +147,27 @@ def check_parameter(name: str, value: object, info: ParameterInfo | None = None)
         bound = ">= 0" if info.zero_allowed else "> 0"
         raise ValueError(f"{name} = {value!r} {info.units} is out of range: it must be {bound} {info.units}. "
                          f"{where}")
+    return x
+
+
+def check_parameter(name: str, value: object, info: ParameterInfo | None = None) -> float:
+    """Return ``value`` as a float in the unit of parameter ``name``, or raise ValueError.
+
+    Accepted: real numbers (int, float, NumPy scalars) and strings holding one
+    (``"50e6"``, as YAML 1.1 reads an exponent without a dot), converted with
+    :func:`float`. Refused, with a message naming the parameter, its unit and
+    the valid range: booleans, other strings and types, NaN and infinities,
+    values <= 0 (< 0 where zero is allowed) and values outside the plausible
+    range (the message suggests the unit slip, e.g. MN/m for N/m). Values are
+    quoted as the user gave them.
+    """
+    info = info or parameter_info(name)
+    if getattr(value, "ndim", None) == 0 and hasattr(value, "item"):  # 0-d array
+        value = value.item()
+    if type(value) is float and math.isfinite(value) and value > 0:  # the common case, no message built
+        x = value
+    else:
+        x = _checked_number(name, value, info)
     lo, hi = info.plausible
     if not (x == 0 or lo <= x <= hi or _unchecked.get()):
         raise ValueError(f"{name} = {value!r} is implausible for a value in {info.units} (SI): "
@@ -171,10 +181,17 @@ _DERIVED = {"shear_modulus": ("youngs_modulus", "poisson_ratio"), "contact_stiff
 
 def _validate(obj) -> None:
     """Check and convert every described field of ``obj`` (a frozen dataclass) in place."""
-    for f in dataclasses.fields(obj):
-        value = getattr(obj, f.name)
-        if "info" in f.metadata and not (value is None and f.name in _DERIVED):
-            object.__setattr__(obj, f.name, check_parameter(f.name, value))
+    for name, info in _described_fields(type(obj)):
+        value = getattr(obj, name)
+        if not (value is None and name in _DERIVED):
+            object.__setattr__(obj, name, check_parameter(name, value, info))
+
+
+@functools.cache
+def _described_fields(cls) -> tuple:
+    """(name, ParameterInfo) of the fields of dataclass ``cls`` that carry one."""
+    return tuple((f.name, dataclasses.replace(f.metadata["info"], name=f.name))
+                 for f in dataclasses.fields(cls) if "info" in f.metadata)
 
 
 STEEL_POISSON_RATIO = 0.3
@@ -463,7 +480,7 @@ def with_parameters(track: Track, wheel: Wheel, **values) -> tuple[Track, Wheel]
             values[derived] = None
     t = {k: v for k, v in values.items() if k in TRACK_PARAMETERS}
     w = {k: v for k, v in values.items() if k in WHEEL_PARAMETERS}
-    return dataclasses.replace(track, **t), dataclasses.replace(wheel, **w)
+    return (dataclasses.replace(track, **t) if t else track), (dataclasses.replace(wheel, **w) if w else wheel)
 
 
 def track_and_wheel(namespace: dict, track: Track = NOMINAL_TRACK,
