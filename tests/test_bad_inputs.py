@@ -311,7 +311,7 @@ YAML = [
     (10, "energy", "speed_step_kmh: 0\n", ["speed_step_kmh", "> 0"]),
     (10, "energy", "low_speed_step_kmh: 0\n", ["low_speed_step_kmh", "> 0"]),
     (10, "energy", "low_speed_limit_kmh: 400\n", ["speed_max_kmh", "low_speed_limit_kmh"]),
-    (10, "energy", "fine_speed_min_kmh: 200\n", ["fine_speed_max_kmh", "fine_speed_min_kmh"]),
+    (10, "energy", "fine_speed_min_kmh: 200\nfine_speed_max_kmh: 100\n", ["fine_speed_max_kmh", "fine_speed_min_kmh"]),
     (10, "energy", "grid_ballast_step: 0\n", ["grid_ballast_step", "> 0"]),
     (10, "energy", "grid_ballast_min: -1.0e6\n", ["grid_ballast_min", ">= 0"]),
     (10, "parametric", "speed_step_kmh: 0\n", ["speed_step_kmh", "> 0"]),

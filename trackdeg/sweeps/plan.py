@@ -221,12 +221,13 @@ def unsolvable(plan: Plan) -> tuple[np.ndarray, str]:
     speed_axis = next((k for k, (d, _) in enumerate(plan.dims) if d == plan.speed_name), None)
     track_axes = [k for k in range(len(shape)) if k != speed_axis]
     track_shape = tuple(shape[k] for k in track_axes)
-    v_cr = np.empty(track_shape)
-    speeds = np.empty(track_shape) if plan.speed_name in plan.sample else None
+    rows_shape = track_shape or (1,)  # one track when only the speed varies
+    v_cr = np.empty(rows_shape)
+    speeds = np.empty(rows_shape) if plan.speed_name in plan.sample else None
     names = [n for n in plan.columns if n != "speed"]
     n_tracks = int(np.prod(track_shape, dtype=np.int64))
     for first in range(0, n_tracks, 65536):  # the rows of a block at once
-        idx = np.unravel_index(np.arange(first, min(n_tracks, first + 65536)), track_shape)
+        idx = np.unravel_index(np.arange(first, min(n_tracks, first + 65536)), rows_shape)
         full = [np.zeros_like(idx[0]) if k == speed_axis else None for k in range(len(shape))]
         for k, i in zip(track_axes, idx):
             full[k] = i
@@ -241,6 +242,8 @@ def unsolvable(plan: Plan) -> tuple[np.ndarray, str]:
             except ValueError as exc:
                 raise ValueError(f"{plan.describe(int(flat[j]))}: {exc}") from None
             v_cr[at] = critical_speed(t, plan.beam)
+    v_cr = v_cr.reshape(track_shape)
+    speeds = None if speeds is None else speeds.reshape(track_shape)
     if speed_axis is not None:
         v_cr = np.expand_dims(v_cr, speed_axis)
         v = (plan.dims[speed_axis][1] * to_si(plan.speed_name)).reshape(
