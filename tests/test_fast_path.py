@@ -121,3 +121,16 @@ def test_energy_is_not_flagged_where_it_is_converged():
         warnings.simplefilter("error", td.ConvergenceWarning)
         for kmh in (80.0, 140.0, 300.0):
             td.solve(TRACK, WHEEL, kmh / 3.6)
+
+
+@pytest.mark.parametrize("kmh", [5.0, 60.0, 140.0, 300.0])
+def test_waveform_estimates_bound_the_error_against_a_refined_solve(kmh):
+    # the reference is an independent solve with 6 N_t harmonics (not the estimator's truncations);
+    # 5 km/h has N_t capped at max_harmonics, 140 and 300 km/h N_t = min_harmonics
+    base = td.solve(TRACK, WHEEL, kmh / 3.6, warn=False)
+    n = base.harmonic_index.size // 2
+    ref = accuracy.waveform_outputs(td.solve(TRACK, WHEEL, kmh / 3.6, numerics=td.Numerics(harmonics=6 * n),
+                                             warn=False))
+    est = accuracy.output_errors(base, accuracy.WAVEFORM_OUTPUTS)
+    for name, value in accuracy.waveform_outputs(base).items():
+        assert abs(value / ref[name] - 1) <= est[name], (kmh, name, value, ref[name], est[name])

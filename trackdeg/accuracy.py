@@ -4,23 +4,45 @@ The solver estimates the error of E_b/c_b itself (:attr:`Solution.error_estimate
 The outputs taken from the time waveform over one sleeper period, the contact
 force range and the dynamic stiffness (eqs 9, 53-56), converge more slowly:
 the Timoshenko rail's shear kink above a sleeper makes the harmonics of the
-deflection and the contact force decay as 1/m^2, so a peak converges as 1/N_t.
-Their estimate is the change of the output when the harmonics K < abs(m) <= N_t
-are left out (K = N_t/2 and 3 N_t/4, the larger change, times a safety factor);
-for a 1/m^2 series the share beyond N_t/2 equals the part beyond N_t.
+deflection and the contact force decay as 1/m^2 once they are above the track's
+resonances, so a peak converges as C / N_t there, and erratically below.
+
+Their estimate is Richardson's from truncated systems, not from harmonics left
+out of one solution. The flexibility theta_mn (eq 34) does not depend on N_t (the
+Floquet sum in CO, eq 30, is exact), so the system truncated to abs(m) <= K is the
+K-block of theta, solved in O(K^3). One refined solve with REFINEMENT N_t harmonics
+gives X(K) for N_t < K <= REFINEMENT N_t; for an error C/N,
+
+    e(N_t) = C / N_t = abs(X(K) - X(N_t)) / (1 - N_t / K),
+
+the largest over K = 3/2, 7/4 and 2 N_t, plus the difference of X(N_t) between the
+refined quadrature and the solution's own (quadrature, sampling). Truncations
+below N_t would be cheaper, but below the resonances (up to about max_frequency)
+their differences say nothing about the error (``benchmarks/validate_waveform_errors.py``).
+Where N_t is capped (``max_harmonics``, low speeds) and does not reach
+``max_frequency``, even the refined truncations can lie below a resonance: the
+estimate is then scaled by the missing share of the harmonics (see
+:func:`output_errors`).
 """
 
 from __future__ import annotations
 
+import dataclasses
+import math
 import warnings
 
 import numpy as np
 
-from .moving import ConvergenceWarning, Solution, _uniform_series, harmonics_advice
+from .moving import ConvergenceWarning, Solution, _contact_force, _uniform_series, harmonics_advice, solve_quietly
 from .stiffness import midspan_static_stiffness
 
-WAVEFORM_SAFETY = 3.0
-"""Safety factor on the waveform estimates (see ``benchmarks/validate_fast_path.py``)."""
+WAVEFORM_SAFETY = 2.0
+"""Safety factor on the waveform estimates: a C/N error seen from N_t..2 N_t is underestimated by up to
+about 2 at N_t = 24 (calibrated on random Table 1 designs, ``benchmarks/validate_waveform_errors.py``)."""
+REFINEMENT = 2
+"""The refined solve of the waveform estimates has REFINEMENT N_t harmonics (about 4-5 times the cost)."""
+RICHARDSON_TRUNCATIONS = (1.5, 1.75, 2.0)
+"""Truncations K / N_t of the refined solve compared with N_t (module docstring)."""
 ENERGY_OUTPUTS = ("energy_per_unit_damping", "ballast_energy")
 WAVEFORM_OUTPUTS = ("contact_force_range", "contact_force_amplitude",
                     "dynamic_stiffness_variation_1", "dynamic_stiffness_variation_2")
@@ -28,12 +50,46 @@ OUTPUTS = ENERGY_OUTPUTS + WAVEFORM_OUTPUTS
 """Outputs with an error estimate (names of :data:`trackdeg.parametric.VARIABLES`)."""
 
 
-def _waveforms(solution: Solution, samples: int | None, keep: int | None = None):
-    """(F_c(t_j), w_b(t_j)) over one period with the harmonics abs(m) <= ``keep``."""
+def _waveforms(solution: Solution, samples: int | None):
+    """(F_c(t_j), w_b(t_j)) over one period."""
     m = solution.harmonic_index
     n = samples or 16 * m.size
-    mask = slice(None) if keep is None else np.abs(m) <= keep
-    return tuple(_uniform_series(c[mask], m[mask], n) for c in (solution.contact_force, solution.rail_deflection))
+    return tuple(_uniform_series(c, m, n) for c in (solution.contact_force, solution.rail_deflection))
+
+
+def _truncated_outputs(solution: Solution, keep: int, samples: int) -> dict:
+    """The waveform outputs of the system truncated to abs(m) <= ``keep``: the keep-block of the
+    flexibility theta (eq 34), solved for the contact force (eqs 36-41), sampled at ``samples`` instants."""
+    m = solution.harmonic_index
+    sel = np.abs(m) <= keep
+    theta = solution.flexibility[np.ix_(sel, sel)]
+    force = _contact_force(theta, solution.wheel, solution.passing_frequency, m[sel])
+    series = (_uniform_series(c, m[sel], samples) for c in (force, theta @ force))
+    return _waveform_outputs(solution, *series)
+
+
+def _richardson_errors(solution: Solution, wave, samples: int | None) -> dict:
+    """Relative error estimates of the waveform outputs ``wave`` from one refined solve (module docstring)."""
+    n = solution.harmonic_index.size // 2
+    nu = solution.numerics
+    fine = solve_quietly(solution.track, solution.wheel, solution.speed, solution.beam,
+                         dataclasses.replace(nu, harmonics=REFINEMENT * n))
+    count = samples or 16 * fine.harmonic_index.size
+    x = _truncated_outputs(fine, n, count)
+    own = waveform_outputs(solution, samples)
+    ks = sorted({int(r * n) for r in RICHARDSON_TRUNCATIONS})
+    others = [_truncated_outputs(fine, k, count) for k in ks]
+    # capped N_t (max_harmonics) below what max_frequency asks: the truncations may all lie below a resonance
+    wanted = math.ceil(nu.max_frequency * solution.track.sleeper_spacing / solution.speed)
+    capped = max(1.0, wanted / n) if nu.harmonics is None else 1.0
+    out = {}
+    for name in wave:
+        if not x[name]:
+            out[name] = 0.0
+            continue
+        richardson = max(abs(o[name] - x[name]) * k / (k - n) for o, k in zip(others, ks))
+        out[name] = (WAVEFORM_SAFETY * capped * richardson + abs(own[name] - x[name])) / abs(x[name])
+    return out
 
 
 def _waveform_outputs(solution: Solution, force, deflection) -> dict:
@@ -77,9 +133,16 @@ def output_errors(solution: Solution, outputs=OUTPUTS, samples: int | None = Non
     """Relative error estimate of each output in ``outputs``, 1.
 
     E_b/c_b and the ballast energy: the largest of the solver's estimates
-    (quadrature, harmonics). The waveform outputs:
-    WAVEFORM_SAFETY max_K abs(X(N_t) - X(K)) / abs(X(N_t)) over K = N_t/2 and 3 N_t/4,
-    X(K) the output from the harmonics abs(m) <= K (see the module docstring).
+    (quadrature, harmonics). The waveform outputs X, from one refined solve with
+    REFINEMENT N_t harmonics (same validation and numerics otherwise) and its
+    truncated systems X(K), K = RICHARDSON_TRUNCATIONS N_t (see the module docstring):
+
+        (WAVEFORM_SAFETY c max_K abs(X(K) - X(N_t)) K / (K - N_t) + abs(X_own - X(N_t))) / abs(X(N_t)),
+
+    X_own the solution's own value; c = max(1, N_f / N_t) where N_t is capped below
+    the N_f = ceil(max_frequency l_s / v) harmonics that ``max_frequency`` asks for
+    (there the truncations can lie below a resonance and the difference understates the
+    error), else 1. Costs a solve with REFINEMENT N_t harmonics (4-5 times the solution's).
 
     Parameters
     ----------
@@ -109,11 +172,7 @@ def output_errors(solution: Solution, outputs=OUTPUTS, samples: int | None = Non
     out.update({k: energy for k in outputs if k in ENERGY_OUTPUTS})
     wave = [k for k in outputs if k in WAVEFORM_OUTPUTS]
     if wave and solution.speed > 0:
-        n = solution.harmonic_index.size // 2
-        full = _waveform_outputs(solution, *_waveforms(solution, samples))
-        cut = [_waveform_outputs(solution, *_waveforms(solution, samples, k)) for k in (n // 2, (3 * n) // 4)]
-        out.update({k: WAVEFORM_SAFETY * max(abs(full[k] - c[k]) for c in cut) / abs(full[k]) if full[k] else 0.0
-                    for k in wave})
+        out.update(_richardson_errors(solution, wave, samples))
     elif wave:
         out.update(dict.fromkeys(wave, 0.0))
     return {k: float(out[k]) for k in outputs}

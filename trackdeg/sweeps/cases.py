@@ -60,7 +60,7 @@ def variable_attrs(name: str) -> dict:
     """``units`` and ``long_name`` of a result name."""
     if name.startswith("error_estimate_"):
         return {"units": "1", "long_name": f"relative error estimate of {name[len('error_estimate_'):]} "
-                                           "(change with the upper harmonics left out, trackdeg.accuracy)"}
+                                           "(Richardson, from a solve with 2 N_t harmonics, trackdeg.accuracy)"}
     units, long_name = VARIABLES[name]
     return {"units": units, "long_name": long_name}
 
