@@ -5,17 +5,20 @@ Random Table 1 designs (as in ``validate_fast_path.py``), each at ``--speeds`` r
 speeds in 5-300 km/h (below 0.9 of its critical speed). For each case the four
 waveform outputs (contact force range and amplitude, dynamic stiffness variations
 1 and 2) of the default solve are compared with a reference solve with
-``--refine`` N_t harmonics (default 8); the true error is the larger of the
-difference to the reference and to its Richardson extrapolation
-2 X(8 N_t) - X(4 N_t) (X(4 N_t) from the reference's truncated system), so that the
-reference's own ~1/8 error does not hide a false negative.
+``--refine`` N_t harmonics (default 8). The reference has an error of its own
+(about 1/8 of the default's for an error C/N), so the true error is bracketed by the
+difference to the reference and to its Richardson extrapolation 2 X(8 N_t) - X(4 N_t)
+(X(4 N_t) from the reference's truncated system): a false negative is counted when
+the larger exceeds the tolerance, a false alarm when the smaller does not; "ambiguous"
+counts the cases whose bracket straddles the tolerance.
 
 Two estimators are compared against ``Numerics.waveform_tolerance``:
 "before", the change when the harmonics K < abs(m) <= N_t of the same solution are
 left out (K = N_t/2, 3 N_t/4, times 3; commit 9f99777), and "after",
 :func:`trackdeg.accuracy.output_errors` (Richardson from a refined solve). It prints
 the confusion table per output (over tolerance, false negatives, false alarms),
-the worst ratio true/estimate, and the CPU time per case.
+the worst ratio true/estimate, and the CPU time per case. (WAVEFORM_SAFETY was
+chosen on another seed; the default seed here is the validation.)
 
 Usage: ``python benchmarks/validate_waveform_errors.py [--designs 6] [--speeds 12] [--seed 2027]``.
 Run on demand; the default takes about 5 minutes on one core (the references dominate).
@@ -74,25 +77,25 @@ def case(track, wheel, speed, refine):
     rows = {}
     for name, value in values.items():
         extrapolated = 2 * fine[name] - half[name]
-        true = max(abs(value / fine[name] - 1), abs(value / extrapolated - 1))
-        rows[name] = (true, before[name], after[name])
+        pair = abs(value / fine[name] - 1), abs(value / extrapolated - 1)
+        rows[name] = (max(pair), min(pair), before[name], after[name])
     return rows, (t1 - t0, t3 - t2, t2 - t1), n < base.numerics.max_frequency * track.sleeper_spacing / speed
 
 
 def summarise(rows, tol):
-    print(f"{'output':>30} {'cases':>5} {'>tol':>5} | {'before: FN':>10} {'FA':>4} {'true/est':>8} | "
+    print(f"{'output':>30} {'cases':>5} {'>tol':>5} {'ambig.':>6} | {'before: FN':>10} {'FA':>4} {'true/est':>8} | "
           f"{'after: FN':>9} {'FA':>4} {'true/est':>8}")
-    totals = np.zeros(5, int)
+    totals = np.zeros(6, int)
     for name in rows[0]:
-        true, before, after = (np.array([r[name][k] for r in rows]) for k in range(3))
-        over = true > tol
-        counts = [over.sum(), (over & (before <= tol)).sum(), (~over & (before > tol)).sum(),
-                  (over & (after <= tol)).sum(), (~over & (after > tol)).sum()]
+        high, low, before, after = (np.array([r[name][k] for r in rows]) for k in range(4))
+        over, under = high > tol, low <= tol
+        counts = [over.sum(), (over & under).sum(), (over & (before <= tol)).sum(), (under & (before > tol)).sum(),
+                  (over & (after <= tol)).sum(), (under & (after > tol)).sum()]
         totals += counts
-        print(f"{name:>30} {len(true):5d} {counts[0]:5d} | {counts[1]:10d} {counts[2]:4d} "
-              f"{(true / before).max():8.2f} | {counts[3]:9d} {counts[4]:4d} {(true / after).max():8.2f}")
-    print(f"{'all':>30} {len(rows) * len(rows[0]):5d} {totals[0]:5d} | {totals[1]:10d} {totals[2]:4d} {'':8} | "
-          f"{totals[3]:9d} {totals[4]:4d}")
+        print(f"{name:>30} {len(high):5d} {counts[0]:5d} {counts[1]:6d} | {counts[2]:10d} {counts[3]:4d} "
+              f"{(high / before).max():8.2f} | {counts[4]:9d} {counts[5]:4d} {(high / after).max():8.2f}")
+    print(f"{'all':>30} {len(rows) * len(rows[0]):5d} {totals[0]:5d} {totals[1]:6d} | {totals[2]:10d} "
+          f"{totals[3]:4d} {'':8} | {totals[4]:9d} {totals[5]:4d}")
 
 
 def main(argv=None):
@@ -117,7 +120,8 @@ def main(argv=None):
                 times.append(t)
                 capped.append(c)
     print(f"\nrandom Table 1 designs x speeds 5-300 km/h: {len(rows)} cases, tolerance {tol:g}; FN: true > tol "
-          "but estimate <= tol; FA: estimate > tol but true <= tol; true/est: the worst ratio")
+          "but estimate <= tol; FA: estimate > tol but true <= tol; true/est: the worst ratio; ambig.: the "
+          "reference bracket straddles the tolerance")
     summarise(rows, tol)
     capped = np.array(capped)
     if capped.any():

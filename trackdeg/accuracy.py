@@ -77,11 +77,11 @@ def _richardson_errors(solution: Solution, wave, samples: int | None) -> dict:
     count = samples or 16 * fine.harmonic_index.size
     x = _truncated_outputs(fine, n, count)
     own = waveform_outputs(solution, samples)
-    ks = sorted({int(r * n) for r in RICHARDSON_TRUNCATIONS})
+    ks = sorted({max(n + 1, int(r * n)) for r in RICHARDSON_TRUNCATIONS})
     others = [_truncated_outputs(fine, k, count) for k in ks]
-    # capped N_t (max_harmonics) below what max_frequency asks: the truncations may all lie below a resonance
-    wanted = math.ceil(nu.max_frequency * solution.track.sleeper_spacing / solution.speed)
-    capped = max(1.0, wanted / n) if nu.harmonics is None else 1.0
+    # N_t below what max_frequency asks (capped by max_harmonics, or given): the truncations may all lie
+    # below a resonance, and their differences understate the error
+    capped = max(1.0, math.ceil(nu.max_frequency * solution.track.sleeper_spacing / solution.speed) / n)
     out = {}
     for name in wave:
         if not x[name]:
@@ -139,10 +139,10 @@ def output_errors(solution: Solution, outputs=OUTPUTS, samples: int | None = Non
 
         (WAVEFORM_SAFETY c max_K abs(X(K) - X(N_t)) K / (K - N_t) + abs(X_own - X(N_t))) / abs(X(N_t)),
 
-    X_own the solution's own value; c = max(1, N_f / N_t) where N_t is capped below
-    the N_f = ceil(max_frequency l_s / v) harmonics that ``max_frequency`` asks for
-    (there the truncations can lie below a resonance and the difference understates the
-    error), else 1. Costs a solve with REFINEMENT N_t harmonics (4-5 times the solution's).
+    X_own the solution's own value; c = max(1, N_f / N_t), N_f = ceil(max_frequency l_s / v)
+    the harmonics that ``max_frequency`` asks for: where N_t is below it (capped by
+    ``max_harmonics`` at low speeds, or given) the truncations can lie below a resonance
+    and their differences understate the error. Costs a solve with REFINEMENT N_t harmonics (4-5 times the solution's).
 
     Parameters
     ----------
