@@ -10,7 +10,8 @@ waveform outputs (contact force range and amplitude, dynamic stiffness variation
 difference to the reference and to its Richardson extrapolation 2 X(8 N_t) - X(4 N_t)
 (X(4 N_t) from the reference's truncated system): a false negative is counted when
 the larger exceeds the tolerance, a false alarm when the smaller does not; "ambiguous"
-counts the cases whose bracket straddles the tolerance.
+counts the cases whose bracket straddles the tolerance, "gross" the false alarms
+whose true error is below a third of the tolerance.
 
 Two estimators are compared against ``Numerics.waveform_tolerance``:
 "before", the change when the harmonics K < abs(m) <= N_t of the same solution are
@@ -83,19 +84,22 @@ def case(track, wheel, speed, refine):
 
 
 def summarise(rows, tol):
-    print(f"{'output':>30} {'cases':>5} {'>tol':>5} {'ambig.':>6} | {'before: FN':>10} {'FA':>4} {'true/est':>8} | "
-          f"{'after: FN':>9} {'FA':>4} {'true/est':>8}")
-    totals = np.zeros(6, int)
+    print(f"{'output':>30} {'cases':>5} {'>tol':>5} {'ambig.':>6} | {'before: FN':>10} {'FA':>4} {'gross':>5} "
+          f"{'true/est':>8} | {'after: FN':>9} {'FA':>4} {'gross':>5} {'true/est':>8}")
+    totals = np.zeros(8, int)
     for name in rows[0]:
         high, low, before, after = (np.array([r[name][k] for r in rows]) for k in range(4))
         over, under = high > tol, low <= tol
-        counts = [over.sum(), (over & under).sum(), (over & (before <= tol)).sum(), (under & (before > tol)).sum(),
-                  (over & (after <= tol)).sum(), (under & (after > tol)).sum()]
+        gross = low <= tol / 3
+        counts = [over.sum(), (over & under).sum(),
+                  (over & (before <= tol)).sum(), (under & (before > tol)).sum(), (gross & (before > tol)).sum(),
+                  (over & (after <= tol)).sum(), (under & (after > tol)).sum(), (gross & (after > tol)).sum()]
         totals += counts
         print(f"{name:>30} {len(high):5d} {counts[0]:5d} {counts[1]:6d} | {counts[2]:10d} {counts[3]:4d} "
-              f"{(high / before).max():8.2f} | {counts[4]:9d} {counts[5]:4d} {(high / after).max():8.2f}")
+              f"{counts[4]:5d} {(high / before).max():8.2f} | {counts[5]:9d} {counts[6]:4d} {counts[7]:5d} "
+              f"{(high / after).max():8.2f}")
     print(f"{'all':>30} {len(rows) * len(rows[0]):5d} {totals[0]:5d} {totals[1]:6d} | {totals[2]:10d} "
-          f"{totals[3]:4d} {'':8} | {totals[4]:9d} {totals[5]:4d}")
+          f"{totals[3]:4d} {totals[4]:5d} {'':8} | {totals[5]:9d} {totals[6]:4d} {totals[7]:5d}")
 
 
 def main(argv=None):
@@ -121,7 +125,7 @@ def main(argv=None):
                 capped.append(c)
     print(f"\nrandom Table 1 designs x speeds 5-300 km/h: {len(rows)} cases, tolerance {tol:g}; FN: true > tol "
           "but estimate <= tol; FA: estimate > tol but true <= tol; true/est: the worst ratio; ambig.: the "
-          "reference bracket straddles the tolerance")
+          "reference bracket straddles the tolerance; gross: false alarms with the true error below tol/3")
     summarise(rows, tol)
     capped = np.array(capped)
     if capped.any():
