@@ -11,13 +11,12 @@ Their estimate is Richardson's from truncated systems, not from harmonics left
 out of one solution. The flexibility theta_mn (eq 34) does not depend on N_t (the
 Floquet sum in CO, eq 30, is exact), so the system truncated to abs(m) <= K is the
 K-block of theta, solved in O(K^3). One refined solve with REFINEMENT N_t harmonics
-gives X(K) for N_t < K <= REFINEMENT N_t. For an error C/N Richardson's estimate is
-e(N_t) = C / N_t = 2 abs(X(2 N_t) - X(N_t)); but the error of a peak oscillates with
-N (the peak moves, and away from the kink the tail sums with changing phases), so
-X(2 N_t) may cross X(N_t): the estimate is WAVEFORM_SAFETY (2 times a safety 1.5)
-times the largest change abs(X(K) - X(N_t)) over K = 5/4, 3/2, 7/4 and 2 N_t, plus the
-difference of X(N_t) between the refined quadrature and the solution's own
-(quadrature, sampling). Truncations
+gives X(K) for N_t < K <= REFINEMENT N_t; for an error C/N,
+
+    e(N_t) = C / N_t = abs(X(K) - X(N_t)) / (1 - N_t / K),
+
+the largest over K = 3/2, 7/4 and 2 N_t, plus the difference of X(N_t) between the
+refined quadrature and the solution's own (quadrature, sampling). Truncations
 below N_t would be cheaper, but below the resonances (up to about max_frequency)
 their differences say nothing about the error (``benchmarks/validate_waveform_errors.py``).
 Where N_t is capped (``max_harmonics``, low speeds) and does not reach
@@ -37,13 +36,14 @@ import numpy as np
 from .moving import ConvergenceWarning, Solution, _contact_force, _uniform_series, harmonics_advice, solve_quietly
 from .stiffness import midspan_static_stiffness
 
-WAVEFORM_SAFETY = 3.0
-"""Factor on the largest change of a waveform output to the refined truncations: 2 is Richardson's for an
-error C/N_t and the change to 2 N_t, the rest a safety factor 1.5 (calibrated on random Table 1 designs and
-the nominal track, validated by ``benchmarks/validate_waveform_errors.py``)."""
+WAVEFORM_SAFETY = 2.0
+"""Safety factor on the waveform estimates: a C/N error seen from N_t..2 N_t is underestimated by up to
+about 2 at N_t = 24 (calibrated on random Table 1 designs, validated by ``benchmarks/validate_waveform_errors.py``;
+3 times the largest change without the Richardson factors K / (K - N_t) raised fewer false alarms but missed
+2 of 288 cases there)."""
 REFINEMENT = 2
 """The refined solve of the waveform estimates has REFINEMENT N_t harmonics (about 4-5 times the cost)."""
-RICHARDSON_TRUNCATIONS = (1.25, 1.5, 1.75, 2.0)
+RICHARDSON_TRUNCATIONS = (1.5, 1.75, 2.0)
 """Truncations K / N_t of the refined solve compared with N_t (module docstring)."""
 ENERGY_OUTPUTS = ("energy_per_unit_damping", "ballast_energy")
 WAVEFORM_OUTPUTS = ("contact_force_range", "contact_force_amplitude",
@@ -80,7 +80,7 @@ def _richardson_errors(solution: Solution, wave, samples: int | None) -> dict:
     x = _truncated_outputs(fine, n, count)
     own = waveform_outputs(solution, samples)
     ks = sorted({max(n + 1, int(r * n)) for r in RICHARDSON_TRUNCATIONS})
-    others = [_truncated_outputs(fine, k, count) for k in ks]  # X(K), N_t < K <= REFINEMENT N_t
+    others = [_truncated_outputs(fine, k, count) for k in ks]
     # N_t below what max_frequency asks (capped by max_harmonics, or given): the truncations may all lie
     # below a resonance, and their differences understate the error
     capped = max(1.0, math.ceil(nu.max_frequency * solution.track.sleeper_spacing / solution.speed) / n)
@@ -89,7 +89,7 @@ def _richardson_errors(solution: Solution, wave, samples: int | None) -> dict:
         if not x[name]:
             out[name] = 0.0
             continue
-        richardson = max(abs(o[name] - x[name]) for o in others)
+        richardson = max(abs(o[name] - x[name]) * k / (k - n) for o, k in zip(others, ks))
         out[name] = (WAVEFORM_SAFETY * capped * richardson + abs(own[name] - x[name])) / abs(x[name])
     return out
 
@@ -139,7 +139,7 @@ def output_errors(solution: Solution, outputs=OUTPUTS, samples: int | None = Non
     REFINEMENT N_t harmonics (same validation and numerics otherwise) and its
     truncated systems X(K), K = RICHARDSON_TRUNCATIONS N_t (see the module docstring):
 
-        (WAVEFORM_SAFETY c max_K abs(X(K) - X(N_t)) + abs(X_own - X(N_t))) / abs(X(N_t)),
+        (WAVEFORM_SAFETY c max_K abs(X(K) - X(N_t)) K / (K - N_t) + abs(X_own - X(N_t))) / abs(X(N_t)),
 
     X_own the solution's own value; c = max(1, N_f / N_t), N_f = ceil(max_frequency l_s / v)
     the harmonics that ``max_frequency`` asks for: where N_t is below it (capped by
