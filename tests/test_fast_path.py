@@ -142,3 +142,16 @@ def test_flexibility_equals_the_direct_sherman_morrison_integral(beam):
     assert np.allclose(sol.flexibility[off], theta[off], rtol=0, atol=1e-9 * abs(theta).max())
     assert sol.flexibility[n, n] == pytest.approx(theta[n, n], rel=1e-6)
     assert np.allclose(sol.support_deflection, (a @ sol.contact_force) * s / g, rtol=1e-9)
+
+
+@pytest.mark.parametrize("kmh", [5.0, 60.0, 140.0, 300.0])
+def test_waveform_estimates_bound_the_error_against_a_refined_solve(kmh):
+    # the reference is an independent solve with 6 N_t harmonics (not the estimator's truncations);
+    # 5 km/h has N_t capped at max_harmonics, 140 and 300 km/h N_t = min_harmonics
+    base = td.solve(TRACK, WHEEL, kmh / 3.6, warn=False)
+    n = base.harmonic_index.size // 2
+    ref = accuracy.waveform_outputs(td.solve(TRACK, WHEEL, kmh / 3.6, numerics=td.Numerics(harmonics=6 * n),
+                                             warn=False))
+    est = accuracy.output_errors(base, accuracy.WAVEFORM_OUTPUTS)
+    for name, value in accuracy.waveform_outputs(base).items():
+        assert abs(value / ref[name] - 1) <= est[name], (kmh, name, value, ref[name], est[name])
