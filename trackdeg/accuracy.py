@@ -33,7 +33,16 @@ import warnings
 
 import numpy as np
 
-from .moving import ConvergenceWarning, Solution, _contact_force, _uniform_series, harmonics_advice, solve_quietly
+from .moving import (
+    ConvergenceWarning,
+    EvenOddFlexibility,
+    Solution,
+    _contact_force,
+    _harmonics,
+    _uniform_series,
+    harmonics_advice,
+    solve_quietly,
+)
 from .stiffness import midspan_static_stiffness
 
 WAVEFORM_SAFETY = 2.0
@@ -62,11 +71,11 @@ def _waveforms(solution: Solution, samples: int | None):
 def _truncated_outputs(solution: Solution, keep: int, samples: int) -> dict:
     """The waveform outputs of the system truncated to abs(m) <= ``keep``: the keep-block of the
     flexibility theta (eq 34), solved for the contact force (eqs 36-41), sampled at ``samples`` instants."""
-    m = solution.harmonic_index
-    sel = np.abs(m) <= keep
-    theta = solution.flexibility[np.ix_(sel, sel)]
-    force = _contact_force(theta, solution.wheel, solution.passing_frequency, m[sel])
-    series = (_uniform_series(c, m[sel], samples) for c in (force, theta @ force))
+    full = solution.even_odd_flexibility  # truncation keeps the first rows of each block (per abs(m))
+    theta = EvenOddFlexibility(full.even[:keep + 1, :keep + 1], full.odd[:keep, :keep], full.coupling[:keep + 1, :keep])
+    x, y = _contact_force(theta, solution.wheel, solution.passing_frequency, keep)
+    m = np.arange(-keep, keep + 1)
+    series = (_uniform_series(c, m, samples) for c in (_harmonics(x, y), _harmonics(*theta.apply(x, y))))
     return _waveform_outputs(solution, *series)
 
 
