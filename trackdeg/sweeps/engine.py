@@ -234,9 +234,14 @@ class _Runner:
         slow = int(np.sum(self.status == NOT_CONVERGED))
         if slow:
             nu = plan.numerics
-            estimates = [k for k in ds.data_vars if str(k).startswith("error_estimate")]
-            warnings.warn(f"{slow} of {n} cases not converged (an error estimate above its tolerance, "
-                          f"{nu.tolerance:g} for E_b/c_b, {nu.waveform_tolerance:g} for the waveform outputs; "
-                          f"see the variables {', '.join(estimates)}); first: {self.convergence}",
+            over = []  # which outputs, in how many cases, how far
+            for k in (str(k) for k in ds.data_vars if str(k).startswith("error_estimate")):
+                tol = nu.tolerance if k == "error_estimate" else nu.waveform_tolerance
+                count = int((ds[k] > tol).sum())
+                if count:
+                    name = "E_b/c_b" if k == "error_estimate" else k.removeprefix("error_estimate_")
+                    over.append(f"{name} in {count} (estimates up to {float(ds[k].max()):.1e}, tolerance {tol:g}; "
+                                f"variable {k})")
+            warnings.warn(f"{slow} of {n} cases not converged: {'; '.join(over)}; first: {self.convergence}",
                           ConvergenceWarning, stacklevel=3)
         return ds if self.store is None else self.store.finish(ds)
