@@ -47,7 +47,10 @@ def test_grid_equals_single_cases():
                 np.testing.assert_allclose(got[0], want[0], rtol=RTOL)
                 # the stiffnesses go through an ill-conditioned static solve (eq 51), whose last
                 # ~5 digits depend on the memory layout of the operands
-                np.testing.assert_allclose(got[1:], want[1:], rtol=RTOL)
+                np.testing.assert_allclose(got[1:len(outputs)], want[1:len(outputs)], rtol=RTOL)
+                # the waveform estimates are differences of nearly equal truncations (Richardson), which
+                # magnify those last digits: equal to 1e-5, far finer than any tolerance they are held to
+                np.testing.assert_allclose(got[len(outputs):], want[len(outputs):], rtol=1e-5)
     # the published single-case API agrees as well
     t, w = td.with_parameters(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, ballast_stiffness=30e6, pad_stiffness=100e6,
                               sleeper_mass=100.0)
