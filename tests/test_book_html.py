@@ -145,7 +145,7 @@ def test_no_page_shows_warnings_or_paths_of_the_build_machine(html_dir, driver):
         text = (html_dir / f"{docname}.html").read_text(encoding="utf-8")
         shown = re.sub(r"<(script|style)\b.*?</\1>", "", text, flags=re.S | re.I)
         assert not re.search(r'class="[^"]*\boutput stderr\b', text), f"{docname}: a cell printed to stderr"
-        for path in (str(ROOT), "/tmp/", "site-packages", "ipykernel_"):
+        for path in (str(ROOT), os.path.join(tempfile.gettempdir(), ""), "site-packages", "ipykernel_"):
             assert path not in shown, f"{docname} shows the path {path!r} of the build machine"
         assert not re.search(r"\b\w+Warning: ", _strip_code(text)), f"{docname} shows a raw Python warning"
 
