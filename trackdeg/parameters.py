@@ -4,8 +4,9 @@ All quantities are per rail: the sleeper mass is half a sleeper, the load is one
 wheel's (Sadri & Steenbergen 2018, Section 3 and Table 1).
 
 Every field of :class:`Track` and :class:`Wheel` carries its description in the
-dataclass field metadata (a :class:`ParameterInfo`: unit, long name, symbol,
-Table 1 levels, display scale and plausible range). :data:`PARAMETERS` collects
+dataclass field metadata (a :class:`ParameterInfo`, module
+:mod:`trackdeg.parameter_info`: unit, long name, symbol, Table 1 levels,
+display scale and plausible range, and the check of a value). :data:`PARAMETERS` collects
 them; :data:`UNITS` and :data:`TABLE1` are derived from it, and so are the
 NetCDF attributes (:meth:`ParameterInfo.attrs`) and axis labels
 (:meth:`ParameterInfo.label`). The nominal track is the field defaults.
@@ -13,141 +14,23 @@ NetCDF attributes (:meth:`ParameterInfo.attrs`) and axis labels
 
 from __future__ import annotations
 
-import contextlib
-import contextvars
 import dataclasses
 import functools
-import math
-import numbers
 import types
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
+from .parameter_info import ParameterInfo, allow_implausible, field_info
 
-@dataclass(frozen=True)
-class ParameterInfo:
-    """What is known about one parameter, apart from its value.
-
-    Parameters
-    ----------
-    name : str
-        Field name (``pad_stiffness``).
-    units : str
-        SI unit in UDUNITS grammar (``"N m-1"``); the value is stored in it.
-    long_name : str
-        Descriptive name, for NetCDF ``long_name`` and tables.
-    symbol : str
-        The paper's symbol in LaTeX, without dollars (``r"k_\\mathrm{p}"``).
-    plausible : tuple of float
-        (lowest, highest) value accepted, in ``units``; outside it the value is
-        refused as a probable unit slip (see :func:`check_parameter`).
-    zero_allowed : bool
-        Whether exactly 0 is accepted below the plausible range (dampings).
-    display_scale, display_units : float, str
-        Display a value as ``value * display_scale`` in ``display_units``
-        (``1e-6``, ``"MN/m"``).
-    levels : tuple of float or None
-        Table 1 of the paper (lower, nominal, upper) in ``units``, where the
-        table gives all three.
-    """
-
-    name: str
-    units: str
-    long_name: str
-    symbol: str
-    plausible: tuple[float, float]
-    zero_allowed: bool = False
-    display_scale: float = 1.0
-    display_units: str | None = None
-    levels: tuple[float, float, float] | None = None
-
-    @property
-    def attrs(self) -> dict[str, str]:
-        """NetCDF attributes ``units`` and ``long_name`` of a variable holding this parameter."""
-        return {"units": self.units, "long_name": self.long_name}
-
-    def label(self) -> str:
-        """Axis label: the symbol and the display unit, ``"$k_\\mathrm{p}$ (MN/m)"``."""
-        return f"${self.symbol}$ ({self.display_units or self.units})"
-
-    def display(self, value: float) -> float:
-        """``value`` (in :attr:`units`) in :attr:`display_units`."""
-        return value * self.display_scale
-
-    def range_text(self) -> str:
-        """The accepted values as text, in the SI unit and the display unit."""
-        lo, hi = self.plausible
-        text = f"{lo:g}–{hi:g} " + ("(dimensionless)" if self.units == "1" else self.units)
-        if self.display_scale != 1:
-            text += f" ({self.display(lo):g}–{self.display(hi):g} {self.display_units})"
-        return ("0 or " if self.zero_allowed else "") + text
-
-
-def _info(units, long_name, symbol, plausible, *, zero_allowed=False, display=(1.0, None),
-          levels=None) -> dict:
-    """Field metadata holding a :class:`ParameterInfo` (its name is filled in below)."""
-    return {"info": ParameterInfo("", units, long_name, symbol, plausible, zero_allowed,
-                                  display[0], display[1] or units, levels)}
-
+__all__ = ["NOMINAL_TRACK", "NOMINAL_WHEEL", "PARAMETERS", "RAIL_PROFILES", "STEEL_POISSON_RATIO", "TABLE1",
+           "TRACK_PARAMETERS", "UNITS", "WHEEL_PARAMETERS", "ParameterInfo", "Track", "Wheel", "allow_implausible",
+           "check_parameter", "hertz_stiffness", "parameter_info", "parameters_dict", "rail_profile",
+           "track_and_wheel", "with_parameters"]
 
 _MN = (1e-6, "MN/m")
 _KNS = (1e-3, "kN s/m")
 _GPA = (1e-9, "GPa")
-
-_unchecked = contextvars.ContextVar("trackdeg_unchecked_ranges", default=False)
-
-
-@contextlib.contextmanager
-def allow_implausible() -> Iterator[None]:
-    """Accept values outside the plausible ranges, for limit studies (e.g. G -> infinity).
-
-    Inside the ``with`` block a :class:`Track`/:class:`Wheel` still refuses
-    booleans, non-numbers, non-finite values and values <= 0 (< 0 where zero is
-    allowed), but not implausible magnitudes.
-    """
-    token = _unchecked.set(True)
-    try:
-        yield
-    finally:
-        _unchecked.reset(token)
-
-
-_SLIPS = {"m": (("cm", 1e-2), ("mm", 1e-3), ("km", 1e3)), "kg": (("t", 1e3), ("g", 1e-3)),
-          "1": (("percent", 1e-2),)}
-"""Unit slips worth suggesting, per unit; other units get the prefixes k, M and G."""
-
-
-def _slip_hint(info: ParameterInfo, x: float) -> str:
-    """"; did you give MN/m? ..." when ``x`` read in another unit would be plausible."""
-    lo, hi = info.plausible
-    candidates = [(info.display_units, 1 / info.display_scale)] if info.display_scale != 1 else []
-    candidates += _SLIPS.get(info.units, tuple((p + info.units, f) for p, f in
-                                               (("k", 1e3), ("M", 1e6), ("G", 1e9))))
-    for unit, factor in candidates:
-        if lo <= x * factor <= hi:
-            return f"; did you give {unit}? {info.name} is in {info.units}"
-    return ""
-
-
-def _checked_number(name: str, value: object, info: ParameterInfo) -> float:
-    """``value`` as a finite float >= 0 (> 0 unless zero is allowed), or ValueError (check_parameter)."""
-    where = f"{name} (in {info.units}, valid {info.range_text()})"
-    if isinstance(value, str):
-        try:
-            x = float(value.strip())
-        except ValueError:
-            raise ValueError(f"{name} must be a number; got the string {value!r}. {where}") from None
-    elif isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{name} must be a real number, not {type(value).__name__} {value!r}. {where}")
-    else:
-        x = float(value)
-    if not math.isfinite(x):
-        raise ValueError(f"{name} must be finite; got {value!r}. {where}")
-    if x < 0 or (x == 0 and not info.zero_allowed):
-        bound = ">= 0" if info.zero_allowed else "> 0"
-        raise ValueError(f"{name} = {value!r} {info.units} is out of range: it must be {bound} {info.units}. "
-                         f"{where}")
-    return x
+"""Display scales and units shared by several fields."""
 
 
 def check_parameter(name: str, value: object, info: ParameterInfo | None = None) -> float:
@@ -159,20 +42,10 @@ def check_parameter(name: str, value: object, info: ParameterInfo | None = None)
     the valid range: booleans, other strings and types, NaN and infinities,
     values <= 0 (< 0 where zero is allowed) and values outside the plausible
     range (the message suggests the unit slip, e.g. MN/m for N/m). Values are
-    quoted as the user gave them.
+    quoted as the user gave them. ``info`` (default: that of ``name``) is the
+    :class:`ParameterInfo` checked against (:meth:`ParameterInfo.check`).
     """
-    info = info or parameter_info(name)
-    if getattr(value, "ndim", None) == 0 and hasattr(value, "item"):  # 0-d array
-        value = value.item()
-    if type(value) is float and math.isfinite(value) and value > 0:  # the common case, no message built
-        x = value
-    else:
-        x = _checked_number(name, value, info)
-    lo, hi = info.plausible
-    if not (x == 0 or lo <= x <= hi or _unchecked.get()):
-        raise ValueError(f"{name} = {value!r} is implausible for a value in {info.units} (SI): "
-                         f"plausible {info.range_text()}{_slip_hint(info, x)}")
-    return x
+    return (info or parameter_info(name)).check(value, name)
 
 
 _DERIVED = {"shear_modulus": ("youngs_modulus", "poisson_ratio"), "contact_stiffness": ("wheel_load",)}
@@ -184,7 +57,7 @@ def _validate(obj) -> None:
     for name, info in _described_fields(type(obj)):
         value = getattr(obj, name)
         if not (value is None and name in _DERIVED):
-            object.__setattr__(obj, name, check_parameter(name, value, info))
+            object.__setattr__(obj, name, info.check(value))
 
 
 @functools.cache
@@ -258,34 +131,34 @@ class Track:
     and Vibration 419, 281-301. https://doi.org/10.1016/j.jsv.2018.01.029
     """
 
-    bending_stiffness: float = field(default=4.25e6, metadata=_info(
+    bending_stiffness: float = field(default=4.25e6, metadata=field_info(
         "N m2", "rail bending stiffness", "EI", (1e5, 1e8), display=(1e-6, "MN m²")))
-    mass_per_length: float = field(default=54.4, metadata=_info(
+    mass_per_length: float = field(default=54.4, metadata=field_info(
         "kg m-1", "rail mass per unit length", r"\rho A", (5.0, 300.0), display=(1.0, "kg/m")))
-    shear_coefficient: float = field(default=0.34, metadata=_info(
+    shear_coefficient: float = field(default=0.34, metadata=field_info(
         "1", "Timoshenko shear coefficient of the rail", r"\kappa", (0.01, 1.0)))
-    youngs_modulus: float = field(default=210e9, metadata=_info(
+    youngs_modulus: float = field(default=210e9, metadata=field_info(
         "Pa", "Young's modulus of the rail steel", "E", (1e10, 1e12), display=_GPA))
-    poisson_ratio: float = field(default=STEEL_POISSON_RATIO, metadata=_info(
+    poisson_ratio: float = field(default=STEEL_POISSON_RATIO, metadata=field_info(
         "1", "Poisson's ratio of the rail steel", r"\nu", (0.0, 0.5), zero_allowed=True))
-    shear_modulus: float | None = field(default=None, metadata=_info(
+    shear_modulus: float | None = field(default=None, metadata=field_info(
         "Pa", "shear modulus of the rail steel", "G", (1e9, 1e12), display=_GPA))
-    density: float = field(default=7850.0, metadata=_info(
+    density: float = field(default=7850.0, metadata=field_info(
         "kg m-3", "density of the rail steel", r"\rho", (1e3, 2e4)))
-    sleeper_mass: float = field(default=142.5, metadata=_info(
+    sleeper_mass: float = field(default=142.5, metadata=field_info(
         "kg", "sleeper mass per rail", r"M_\mathrm{s}", (10.0, 2000.0), levels=(50.0, 142.5, 202.0)))
-    sleeper_spacing: float = field(default=0.6, metadata=_info(
+    sleeper_spacing: float = field(default=0.6, metadata=field_info(
         "m", "sleeper spacing", r"l_\mathrm{s}", (0.2, 2.0), levels=(0.5, 0.6, 0.7)))
-    pad_stiffness: float = field(default=1000e6, metadata=_info(
+    pad_stiffness: float = field(default=1000e6, metadata=field_info(
         "N m-1", "railpad stiffness", r"k_\mathrm{p}", (1e6, 1e10), display=_MN,
         levels=(30e6, 1000e6, 1000e6)))
-    pad_damping: float = field(default=30e3, metadata=_info(
+    pad_damping: float = field(default=30e3, metadata=field_info(
         "N s m-1", "railpad damping", r"c_\mathrm{p}", (1e2, 1e7), zero_allowed=True, display=_KNS,
         levels=(20e3, 30e3, 1970e3)))
-    ballast_stiffness: float = field(default=50e6, metadata=_info(
+    ballast_stiffness: float = field(default=50e6, metadata=field_info(
         "N m-1", "ballast/subgrade stiffness", r"k_\mathrm{b}", (1e6, 1e10), display=_MN,
         levels=(30e6, 50e6, 200e6)))
-    ballast_damping: float = field(default=55e3, metadata=_info(
+    ballast_damping: float = field(default=55e3, metadata=field_info(
         "N s m-1", "ballast/subgrade damping", r"c_\mathrm{b}", (1e2, 1e7), zero_allowed=True, display=_KNS))
     name: str = field(default="nominal", compare=False)
 
@@ -367,11 +240,11 @@ class Wheel:
     https://doi.org/10.1016/j.jsv.2018.01.029
     """
 
-    wheel_mass: float = field(default=900.0, metadata=_info(
+    wheel_mass: float = field(default=900.0, metadata=field_info(
         "kg", "unsprung wheel mass", r"m_\mathrm{w}", (50.0, 1e4), levels=(600.0, 900.0, 1200.0)))
-    wheel_load: float = field(default=100e3, metadata=_info(
+    wheel_load: float = field(default=100e3, metadata=field_info(
         "N", "static wheel load", "Q", (1e3, 1e6), display=(1e-3, "kN")))
-    contact_stiffness: float | None = field(default=None, metadata=_info(
+    contact_stiffness: float | None = field(default=None, metadata=field_info(
         "N m-1", "linearised Hertz contact stiffness", r"k_\mathrm{H}", (1e7, 1e11), display=_MN))
 
     def __post_init__(self):
