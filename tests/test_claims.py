@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from trackdeg.paper import claims, measures, tables
+from trackdeg.paper import claims, formats, measures, tables
 
 SPEEDS_KMH = np.arange(0.0, 301.0, 10.0)
 LEVELS = ["lower", "nominal", "upper"]
@@ -295,7 +295,7 @@ def test_claims_and_trend_tables_wrap_their_quotes_in_a_bounded_column():
     assert "td.col0" in html and "max-width" in html  # the quote column wraps within a width
     assert "td.col1" not in html and "td.col2" not in html  # short text and numbers keep their width
     # the trend table keeps the wrapping through the renames and .style calls a chapter makes
-    trend = claims._table_type()(pd.DataFrame({"paper": ["q " * 40], "verdict": ["agrees"]}, index=["k_b"]))
+    trend = formats.sentence_table(pd.DataFrame({"paper": ["q " * 40], "verdict": ["agrees"]}, index=["k_b"]))
     styled = trend.rename(index=str.upper).style.format({})
     assert "white-space: normal" in styled.to_html() and "td.col0" in styled.to_html()
 

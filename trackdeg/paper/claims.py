@@ -11,7 +11,6 @@ true when a chapter is rerun with other parameters.
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
 
@@ -19,6 +18,7 @@ import numpy as np
 
 from ..moving import DEFAULT_NUMERICS
 from . import measures as ms
+from .formats import SENTENCE_LENGTH, sentence_table, styled  # noqa: F401  (claims.styled: the chapters' name)
 from .words import (  # noqa: F401
     AGREES,
     DIFFERS,
@@ -39,63 +39,6 @@ from .words import (  # noqa: F401
     summary,
     trend_word,
 )
-
-SENTENCE_LENGTH = 40
-"""Text columns whose longest cell exceeds this many characters are sentences (wrapped, given a width)."""
-
-
-def styled(frame, sentence_length: int = SENTENCE_LENGTH):
-    """A table of sentences as a pandas Styler that reads in a book column.
-
-    Sentence columns (text whose longest cell exceeds ``sentence_length``
-    characters) wrap within a bounded width, headers wrap too, and cells are
-    padded, top-aligned and ruled, so that a quote never runs into the next
-    column and the table fits the text column.
-
-    Parameters
-    ----------
-    frame : pandas.DataFrame
-    sentence_length : int
-        Characters above which a text column counts as sentences.
-
-    Returns
-    -------
-    pandas.io.formats.style.Styler
-    """
-    import pandas as pd
-    from pandas.io.formats.style import Styler
-
-    plain = pd.DataFrame(frame)
-    styles = [{"selector": "", "props": "border-collapse: collapse; font-size: 0.85em; margin-bottom: 1em;"},
-              {"selector": "th", "props": "white-space: normal; text-align: left; vertical-align: bottom; "
-                                          "padding: 0.3em 0.45em; border-bottom: 1px solid #999;"},
-              {"selector": "th.row_heading", "props": "vertical-align: top; border-bottom: 1px solid #ddd;"},
-              {"selector": "td", "props": "vertical-align: top; padding: 0.3em 0.45em; border-bottom: 1px solid #ddd;"}]
-    for i, name in enumerate(plain.columns):
-        text = plain[name].astype(str)
-        if not pd.api.types.is_numeric_dtype(plain[name]) and text.str.len().max() > sentence_length:
-            styles.append({"selector": f"td.col{i}",
-                           "props": "white-space: normal; min-width: 10em; max-width: 18em; overflow-wrap: anywhere;"})
-    return Styler(plain).set_table_styles(styles)
-
-
-@functools.cache
-def _table_type():
-    """A DataFrame whose ``.style`` is :func:`styled` (kept by rename, loc, ...)."""
-    import pandas as pd
-
-    class SentenceTable(pd.DataFrame):
-        """A pandas DataFrame of sentences whose ``.style`` wraps them (:func:`styled`)."""
-
-        @property
-        def _constructor(self):
-            return SentenceTable
-
-        @property
-        def style(self):
-            return styled(self)
-
-    return SentenceTable
 
 TESTS = ("within", "overlaps", "below", "at_least", "holds")
 
@@ -483,4 +426,4 @@ def trend_table(oat, negligible: float = 0.1, trends=TRENDS):
                      "max Δ/Δ_kb (80, 140, 250 km/h)": effect,
                      "max spread / nominal": float(spread.sel(parameter=name).max()),
                      "at (km/h)": float(spread.speed_kmh[at]), "verdict": verdict})
-    return _table_type()(pd.DataFrame(rows).set_index("parameter"))
+    return sentence_table(pd.DataFrame(rows).set_index("parameter"))

@@ -38,7 +38,7 @@ def plot_levels(ax, ds, parameter, variable="energy_per_unit_damping", scale=1e4
     display unit of :data:`trackdeg.paper.tables.SYMBOLS`.
     """
     from ..sweeps import level_values
-    from .tables import SYMBOLS, display
+    from .symbols import SYMBOLS, display
 
     sub = ds.sel(parameter=parameter)
     key = "bending_stiffness" if parameter == "rail_profile" else parameter

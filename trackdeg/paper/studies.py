@@ -3,10 +3,10 @@
 Used by the book's chapters: the convergence of the
 solution in the number of contact-force harmonics (paper Fig 2), a check of the
 default truncations by doubling them, time histories over a sleeper period,
-receptance Datasets (Appendix A, Fig 4), the receptance with the wheel standing
-at a different point than the force, and summaries of the one-at-a-time study
-(peak speeds, effects of the parameter levels). SI units throughout; every
-variable and coordinate carries ``units`` and ``long_name``.
+the dynamic stiffness over a period and summaries of the one-at-a-time study
+(effects of the parameter levels). The receptance studies (Appendix A, Fig 4)
+are in :mod:`.resonances` and importable from here too. SI units throughout;
+every variable and coordinate carries ``units`` and ``long_name``.
 """
 
 from __future__ import annotations
@@ -15,35 +15,26 @@ import dataclasses
 
 import numpy as np
 import xarray as xr
-from scipy.optimize import minimize_scalar
 
 from ..energy import energy_per_unit_damping
 from ..moving import DEFAULT_NUMERICS, Numerics, Solution, solve
-from ..parameters import Track, Wheel
+from ..parameters import Track, Wheel, with_parameters
 from ..rail import check_beam
-from ..receptance import (
-    DEFAULT_SLEEPERS,
-    first_resonance,
-    pinned_pinned_closed_form,
-    pinned_pinned_frequency,
-    receptance,
-)
 from ..stiffness import dynamic_stiffness
-from ..sweeps import design_variants
+from ..sweeps.labels import speed_coords
+from .resonances import (
+    _attrs,
+    first_resonances,
+    peak_frequency,
+    pinned_pinned_study,
+    receptance_dataset,
+    variant_resonances,
+)
 
 __all__ = ["harmonics_convergence", "doubling_check", "history_dataset", "receptance_dataset",
            "peak_frequency", "pinned_pinned_study", "beam_on_elastic_foundation_stiffness",
-           "level_effects", "variant_resonances", "first_resonances", "dynamic_stiffness_dataset"]
-
-
-def _attrs(units, long_name):
-    return {"units": units, "long_name": long_name}
-
-
-def _speed_coord(speeds):
-    speeds = np.asarray(speeds, dtype=float)
-    return {"speed": ("speed", speeds, _attrs("m s-1", "train speed")),
-            "speed_kmh": ("speed", 3.6 * speeds, _attrs("km h-1", "train speed"))}
+           "level_effects", "variant_resonances", "first_resonances", "dynamic_stiffness_dataset",
+           "truncation_check", "matching_value"]
 
 
 def harmonics_convergence(track: Track, wheel: Wheel, speed: float, harmonics, *,
@@ -152,7 +143,7 @@ def doubling_check(track: Track, wheel: Wheel, speeds, *, beam: str = "timoshenk
          "change_contact_force": ("speed", df, _attrs("1", "max change of the contact force, relative to Q")),
          "change_contact_force_dynamic": ("speed", dd, _attrs(
              "1", "max change of the contact force, relative to its peak-to-peak range"))},
-        coords=_speed_coord(speeds), attrs={"beam": beam})
+        coords=speed_coords(speeds), attrs={"beam": beam})
 
 
 def history_dataset(sol: Solution, samples: int = 200, sleeper_periods: float = 3.0) -> xr.Dataset:
@@ -183,154 +174,6 @@ def history_dataset(sol: Solution, samples: int = 200, sleeper_periods: float = 
                 "position": ("time", sol.speed * t, _attrs("m", "wheel position x = vt")),
                 "sleeper_time": ("sleeper_time", ts, _attrs("s", "time (wheel above sleeper 0 at t = 0)"))},
         attrs={"speed": sol.speed, "beam": sol.beam})
-
-
-def receptance_dataset(track: Track, frequency, *, wheel_masses=(0.0, 600.0, 900.0, 1200.0),
-                       positions=("sleeper", "midspan"), wheel: Wheel | None = None,
-                       beam: str = "timoshenko", sleepers: int = DEFAULT_SLEEPERS) -> xr.Dataset:
-    """Receptance of the track, free and with the wheel (Appendix A, Fig 4).
-
-    Calls :func:`trackdeg.receptance` (force and wheel at the same point) for
-    each excitation position and wheel mass; ``wheel_mass = 0`` is the free
-    track (Z_w = 0 in eq A.8).
-
-    Parameters
-    ----------
-    frequency : array_like
-        Frequencies, Hz (> 0).
-    wheel_masses : sequence of float
-        Unsprung masses m_w, kg; 0 means no wheel.
-    positions : sequence of {"sleeper", "midspan"}
-    wheel : Wheel, optional
-        Template for the load and contact stiffness (default nominal wheel).
-    sleepers : int
-        Sleepers kept in eq (A.6).
-
-    Returns
-    -------
-    xarray.Dataset
-        ``receptance`` (complex, m/N) and ``magnitude`` (m/N), dimensions
-        (``position``, ``wheel_mass``, ``frequency``).
-    """
-    base = Wheel() if wheel is None else wheel
-    f = np.asarray(frequency, dtype=float)
-    data = np.empty((len(positions), len(wheel_masses), f.size), dtype=complex)
-    for i, pos in enumerate(positions):
-        for j, mw in enumerate(wheel_masses):
-            w = None if mw == 0 else Wheel(float(mw), base.wheel_load, base.contact_stiffness)
-            data[i, j] = receptance(track, f, pos, wheel=w, beam=beam, sleepers=sleepers)
-    dims = ("position", "wheel_mass", "frequency")
-    return xr.Dataset(
-        {"receptance": (dims, data, _attrs("m N-1", "rail receptance at the excitation point")),
-         "magnitude": (dims, np.abs(data), _attrs("m N-1", "magnitude of the rail receptance"))},
-        coords={"position": ("position", list(positions), _attrs("1", "excitation point")),
-                "wheel_mass": ("wheel_mass", np.asarray(wheel_masses, float),
-                               _attrs("kg", "unsprung wheel mass at the excitation point (0: no wheel)")),
-                "frequency": ("frequency", f, _attrs("Hz", "frequency"))},
-        attrs={"beam": beam, "sleepers": int(sleepers)})
-
-
-def peak_frequency(response, bracket, step: float = 1.0) -> float:
-    """Frequency (Hz) of the largest abs(response) inside ``bracket``, refined.
-
-    ``response`` maps an array of frequencies (Hz) to complex (or real) values,
-    e.g. ``lambda f: trackdeg.receptance(track, f, "midspan")``. The largest
-    magnitude on a grid of spacing ``step`` is refined by a bounded scalar
-    search. If it sits on an end of the bracket there is no peak inside the
-    bracket and NaN is returned (rather than the bracket edge).
-
-    Parameters
-    ----------
-    response : callable
-    bracket : (float, float)
-        Frequency range, Hz.
-    step : float
-        Grid spacing, Hz.
-    """
-    lo, hi = map(float, bracket)
-    grid = np.arange(lo, hi + 0.5 * step, step)
-    mag = np.abs(np.asarray(response(grid)))
-    i = int(np.argmax(mag))
-    if i == 0 or i == grid.size - 1:
-        return float("nan")
-    res = minimize_scalar(lambda x: -abs(np.asarray(response(np.array([x])))[0]),
-                          bounds=(grid[i - 1], grid[i + 1]), method="bounded", options={"xatol": 1e-3})
-    return float(res.x)
-
-
-def pinned_pinned_study(track: Track, wheel: Wheel, frequency, *, beam: str = "timoshenko",
-                        sleepers: int = DEFAULT_SLEEPERS, width: float = 0.25) -> xr.Dataset:
-    """The pinned-pinned peak of the midspan receptance, without and with the wheel (Appendix A, Fig 4).
-
-    Searches ``(1 -/+ width)`` times the closed form of ``beam``: the free
-    track's peak (:func:`trackdeg.pinned_pinned_frequency`), its height with
-    ``sleepers`` and twice as many (the undamped mode's height grows with the
-    modelled length), the peak with the wheel at the excitation point (NaN when
-    the wheel suppresses it), the highest peak above the bracket's lower end
-    with the wheel there, and, for the literal reading of eq (A.6), the peak
-    and the first peak with the wheel above the neighbouring sleeper
-    (``wheel_position = -l_s / 2``).
-
-    Parameters
-    ----------
-    frequency : array_like
-        Frequencies of the receptance with the wheel above the neighbouring sleeper, Hz.
-    sleepers : int
-        Sleepers kept on each side in eq (A.6).
-    width : float
-        Half-width of the search bracket relative to the closed form.
-
-    Returns
-    -------
-    xarray.Dataset
-        Scalars (Hz unless said): ``pinned_pinned_frequency``, the closed forms
-        ``pinned_pinned_closed_form_timoshenko``/``_euler``, ``bracket_low``/``_high``,
-        ``height_ratio_doubled_sleepers`` (1), ``pinned_pinned_wheel_at_point``,
-        ``highest_peak_wheel_at_point`` (from the bracket up to the largest frequency),
-        ``pinned_pinned_wheel_at_sleeper``,
-        ``first_resonance_wheel_at_sleeper``; along ``frequency`` the complex
-        ``receptance_wheel_at_sleeper`` (m/N).
-    """
-    f = np.asarray(frequency, dtype=float)
-    closed = {b: pinned_pinned_closed_form(track, b) for b in ("timoshenko", "euler")}
-    f_cf = closed[check_beam(beam)]
-    bracket = ((1 - width) * f_cf, (1 + width) * f_cf)
-    heights = []
-    for n in (sleepers, 2 * sleepers):
-        def midspan(x, n=n):
-            return receptance(track, x, "midspan", beam=beam, sleepers=n)
-        heights.append(abs(midspan(peak_frequency(midspan, (f_cf - 3.0, f_cf + 3.0), step=0.05))))
-    nominal = Wheel(wheel.wheel_mass, wheel.wheel_load, wheel.contact_stiffness)
-
-    def at_point(x):
-        return receptance(track, x, "midspan", wheel=nominal, beam=beam, sleepers=sleepers)
-
-    def apart(x):
-        return receptance(track, x, "midspan", wheel=nominal, wheel_position=-track.sleeper_spacing / 2,
-                          beam=beam, sleepers=sleepers)
-
-    top = max(float(f.max()), bracket[1])
-    hz = {"pinned_pinned_frequency": (pinned_pinned_frequency(track, beam=beam, bracket=bracket, sleepers=sleepers),
-                                      "pinned-pinned peak of the midspan receptance, track only"),
-          **{f"pinned_pinned_closed_form_{b}": (v, f"pinned-pinned frequency, {b} rail on rigid supports")
-             for b, v in closed.items()},
-          "bracket_low": (bracket[0], "lower end of the pinned-pinned search bracket"),
-          "bracket_high": (bracket[1], "upper end of the pinned-pinned search bracket"),
-          "pinned_pinned_wheel_at_point": (peak_frequency(at_point, bracket, step=2.0),
-                                           "pinned-pinned peak at midspan, wheel at the excitation point (NaN: none)"),
-          "highest_peak_wheel_at_point": (peak_frequency(at_point, (bracket[0], top), step=2.0),
-                                          "largest high-frequency peak at midspan, wheel at the excitation point"),
-          "pinned_pinned_wheel_at_sleeper": (peak_frequency(apart, bracket, step=2.0),
-                                             "pinned-pinned peak at midspan, wheel above the next sleeper"),
-          "first_resonance_wheel_at_sleeper": (peak_frequency(apart, (10.0, 200.0), step=1.0),
-                                               "first peak at midspan, wheel above the next sleeper")}
-    data = {k: ((), float(v), _attrs("Hz", text)) for k, (v, text) in hz.items()}
-    data["height_ratio_doubled_sleepers"] = ((), float(heights[1] / heights[0]), _attrs(
-        "1", f"pinned-pinned peak height with {2 * sleepers} sleepers / with {sleepers}"))
-    data["receptance_wheel_at_sleeper"] = ("frequency", apart(f), _attrs(
-        "m N-1", "receptance at midspan, wheel (nominal mass) above the neighbouring sleeper"))
-    return xr.Dataset(data, coords={"frequency": ("frequency", f, _attrs("Hz", "frequency"))},
-                      attrs={"beam": beam, "sleepers": int(sleepers)})
 
 
 def beam_on_elastic_foundation_stiffness(track: Track) -> float:
@@ -372,60 +215,6 @@ def level_effects(ds: xr.Dataset, variables, speeds) -> xr.Dataset:
     return xr.Dataset(out)
 
 
-def variant_resonances(track: Track, wheel: Wheel, *, position="sleeper", beam="timoshenko",
-                       sleepers: int = DEFAULT_SLEEPERS, bracket=(10.0, 300.0)) -> xr.DataArray:
-    """First wheel/track resonance (Hz) of each one-at-a-time variant of Table 1.
-
-    Uses :func:`trackdeg.design_variants` and :func:`trackdeg.first_resonance`
-    with the wheel; identical variants are computed once.
-
-    Returns
-    -------
-    xarray.DataArray
-        Dimensions (``parameter``, ``level``), Hz.
-    """
-    variants = design_variants(track, wheel)
-    cache, rows = {}, []
-    for levels in variants.values():
-        row = []
-        for lvl in ("lower", "nominal", "upper"):
-            key = levels[lvl]
-            if key not in cache:
-                cache[key] = first_resonance(key[0], wheel=key[1], position=position, beam=beam,
-                                             sleepers=sleepers, bracket=bracket)
-            row.append(cache[key])
-        rows.append(row)
-    return xr.DataArray(
-        np.array(rows), dims=("parameter", "level"),
-        coords={"parameter": ("parameter", list(variants), _attrs("1", "design parameter varied")),
-                "level": ("level", ["lower", "nominal", "upper"], _attrs("1", "Table 1 level"))},
-        attrs=_attrs("Hz", "first wheel/track resonance (receptance with the wheel)"))
-
-
-def first_resonances(track: Track, wheel: Wheel, wheel_masses, *, positions=("sleeper", "midspan"),
-                     beam: str = "timoshenko", sleepers: int = DEFAULT_SLEEPERS) -> xr.DataArray:
-    """First peak of the receptance (Hz) per excitation position and wheel mass (0: the free track).
-
-    :func:`trackdeg.first_resonance` with the wheel (``wheel``'s load and contact
-    stiffness, mass from ``wheel_masses``) standing at the excitation point.
-
-    Returns
-    -------
-    xarray.DataArray
-        Dimensions (``position``, ``wheel_mass``), Hz.
-    """
-    rows = [[first_resonance(track, wheel=None if m == 0 else Wheel(float(m), wheel.wheel_load,
-                                                                  wheel.contact_stiffness),
-                             position=pos, beam=beam, sleepers=sleepers) for m in wheel_masses]
-            for pos in positions]
-    return xr.DataArray(
-        np.array(rows), dims=("position", "wheel_mass"),
-        coords={"position": ("position", list(positions), _attrs("1", "excitation point")),
-                "wheel_mass": ("wheel_mass", np.asarray(wheel_masses, float),
-                               _attrs("kg", "unsprung wheel mass at the excitation point (0: no wheel)"))},
-        attrs=_attrs("Hz", "first resonance of the receptance (wheel at the excitation point)"))
-
-
 def dynamic_stiffness_dataset(sol: Solution, samples: int = 256) -> xr.Dataset:
     """k_dyn,1 and k_dyn,2 (eqs 53-55) over one sleeper period, as a Dataset (N/m)."""
     t, k1, k2 = dynamic_stiffness(sol, samples)
@@ -461,7 +250,7 @@ def truncation_check(track: Track, wheel: Wheel, speeds, *, harmonics: int = 7, 
     unit = "m2 s-1"
     return xr.Dataset({"converged": ("speed", np.array(conv), _attrs(unit, "E_b/c_b, converged truncation")),
                        "coarse": ("speed", np.array(coarse), _attrs(unit, f"E_b/c_b with N_t = {harmonics}"))},
-                      coords=_speed_coord(speeds), attrs={"harmonics": int(harmonics), "beam": beam})
+                      coords=speed_coords(speeds), attrs={"harmonics": int(harmonics), "beam": beam})
 
 
 def matching_value(track: Track, wheel: Wheel, name: str, target: float, speed: float, bracket, *,
@@ -471,8 +260,6 @@ def matching_value(track: Track, wheel: Wheel, name: str, target: float, speed: 
     NaN when E_b/c_b - target does not change sign over the bracket (no such value).
     """
     from scipy.optimize import brentq
-
-    from ..parameters import with_parameters
 
     def miss(x):
         t, w = with_parameters(track, wheel, **{name: x})

@@ -1,0 +1,129 @@
+"""The book's symbols: one table of symbol, meaning, display unit and where defined, the labels built
+from it, and the glossary.
+
+:data:`SYMBOLS` serves Table 1, Table 2, the glossary and the figures' labels;
+:data:`QUANTITIES` lists the derived quantities the glossary adds.
+"""
+
+from __future__ import annotations
+
+from .. import parameters as pm
+from .formats import table_value
+
+__all__ = ["NOT_VARIED", "QUANTITIES", "SHORT_NAMES", "SYMBOLS", "case_label", "display", "glossary", "label",
+           "short_label", "short_symbol"]
+
+NOT_VARIED = "–"
+"""Table 1's lower and upper cells of a parameter the study does not vary."""
+
+SYMBOLS = {
+    # name: (symbol, meaning, display unit, display scale (display = SI * scale), where defined)
+    "bending_stiffness": (r"$EI$", "rail bending stiffness", "MN m²", 1e-6, "eq (3)"),
+    "mass_per_length": (r"$\rho A$", "rail mass per unit length", "kg/m", 1.0, "eq (2)"),
+    "shear_coefficient": (r"$\kappa$", "Timoshenko shear coefficient", "–", 1.0, "eqs (2)–(3)"),
+    "youngs_modulus": (r"$E$", "Young's modulus of rail steel", "GPa", 1e-9, r"Sec 3 ($G = E/2(1 + \nu)$)"),
+    "poisson_ratio": (r"$\nu$", "Poisson's ratio of rail steel", "–", 1.0, r"Sec 3 ($G = E/2(1 + \nu)$)"),
+    "shear_modulus": (r"$G$", r"shear modulus of rail steel, $E/2(1 + \nu)$", "GPa", 1e-9, "eqs (2)–(3)"),
+    "density": (r"$\rho$", "density of rail steel", "kg/m³", 1.0, r"eq (3) ($\rho I$)"),
+    "pad_stiffness": (r"$k_p$", "railpad stiffness", "MN/m", 1e-6, "eq (5)"),
+    "pad_damping": (r"$c_p$", "railpad damping", "kN s/m", 1e-3, "eq (5)"),
+    "sleeper_mass": (r"$M_s$", "sleeper mass per rail (half a sleeper)", "kg", 1.0, "eq (6)"),
+    "sleeper_spacing": (r"$l_s$", "sleeper spacing", "m", 1.0, "eq (7)"),
+    "ballast_stiffness": (r"$k_b$", "ballast/subgrade stiffness per sleeper and rail", "MN/m", 1e-6,
+                          "eq (6)"),
+    "ballast_damping": (r"$c_b$", "ballast/subgrade damping per sleeper and rail", "kN s/m", 1e-3,
+                        "eq (6)"),
+    "wheel_mass": (r"$m_w$", "unsprung wheel mass", "kg", 1.0, "eq (1)"),
+    "wheel_load": (r"$Q$", "static wheel load (half the axle load)", "kN", 1e-3, r"eq (1) ($m_\mathrm{tot}g$)"),
+    "contact_stiffness": (r"$k_H$", r"linearised Hertz contact stiffness, $\sqrt[3]{3\times10^{22}\,Q}$ ($Q$ in N)",
+                          "MN/m", 1e-6, "eq (4); Sec 3"),
+    "speed": (r"$v$", "train speed", "km/h", 3.6, "eqs (1)–(2)"),
+    "rail_profile": ("rail profile", "rail section (EI, ρA)", "", 1.0, "Table 1"),
+}
+"""Symbol, meaning, display unit, display scale and where defined, per parameter name."""
+
+QUANTITIES = (
+    # symbol, meaning, unit, where defined
+    (r"$w_b(x, t)$", "rail deflection at $x$ and time $t$, downward positive", "m", "eqs (2)–(3)"),
+    (r"$w_b(vt, t)$", "rail deflection under the moving wheel (the contact point)", "m", "eqs (4), (33)"),
+    (r"$\psi_b(x, t)$", "rotation of the rail cross-section (Timoshenko)", "rad", "eqs (2)–(3)"),
+    (r"$w_w(t)$", "wheel displacement, downward positive", "m", "eqs (1), (35)"),
+    (r"$w_{s,0}(t)$", "displacement of sleeper 0", "m", "eqs (5)–(6)"),
+    (r"$F_c(t)$", "wheel–rail contact force", "N", "eq (4)"),
+    (r"$\omega$, $f$", "angular frequency, frequency", "rad/s, Hz", "Sec 2.1"),
+    (r"$N_t$", "contact-force harmonics kept on each side ($2N_t + 1$ Fourier terms)", "–", "eq (9)"),
+    (r"$E_{\mathrm{diss},0}$", "energy dissipated in the ballast under one sleeper per passage", "J", "eq (42)"),
+    (r"$E_{\mathrm{diss},0}/c_b$",
+     "dissipation per unit ballast damping, the degradation indicator (the chapters' $E_b/c_b$)", "m²/s", "eq (43)"),
+    (r"$f_1$", "first wheel/track resonance frequency", "Hz", "App A"),
+    (r"$k_{\mathrm{st}}$", r"static track stiffness $F_0/w_b(x_F)$ ($k_{\mathrm{st,min}}$: at midspan)", "MN/m",
+     "eqs (49)–(52)"),
+    (r"$k_{\mathrm{dyn},1}$", "dynamic stiffness $Q/w_b(vt, t)$", "MN/m", "eq (54)"),
+    (r"$k_{\mathrm{dyn},2}$", "dynamic stiffness $F_c(t)/w_b(vt, t)$", "MN/m", "eq (55)"),
+    (r"$\Delta k_{\mathrm{dyn},i}/k_{\mathrm{st,min}}$", r"variation of $k_{\mathrm{dyn},i}$ over a sleeper bay, "
+     "per static stiffness at midspan", "%", "eq (56)"),
+    (r"$\Delta_p$", "spread of $E_b/c_b$ over the Table 1 levels of parameter $p$", "m²/s", "Table 2"),
+    (r"$S_i$, $S_{T,i}$", "first-order and total Sobol indices", "–", "sensitivity chapter"),
+)
+"""Derived quantities of the glossary: symbol, meaning, unit, where defined."""
+
+
+def label(name: str, unit: bool = True) -> str:
+    """Axis label of a parameter: "ballast/subgrade stiffness $k_b$ (MN/m)"."""
+    sym, meaning, disp, _, _ = SYMBOLS[name]
+    text = f"{meaning.split(',')[0]} {sym}" if sym.startswith("$") else meaning
+    return f"{text} ({disp})" if unit and disp not in ("", "–") else text
+
+
+SHORT_NAMES = {"ballast_stiffness": "ballast stiffness", "ballast_damping": "ballast damping",
+               "pad_stiffness": "pad stiffness", "pad_damping": "pad damping", "sleeper_mass": "sleeper mass",
+               "sleeper_spacing": "sleeper spacing", "wheel_mass": "unsprung mass", "rail_profile": "rail profile"}
+"""Short names of the design parameters for legends and tick labels."""
+
+
+def short_label(name: str) -> str:
+    """Legend label of a design parameter: "ballast stiffness $k_b$", "rail profile"."""
+    sym = SYMBOLS[name][0] if name in SYMBOLS else ""
+    text = SHORT_NAMES.get(name, name.replace("_", " "))
+    return f"{text} {sym}" if sym.startswith("$") else text
+
+
+def display(name: str, value: float) -> float:
+    """``value`` (SI) in the display unit of ``name``."""
+    return float(value) * SYMBOLS[name][3]
+
+
+def short_symbol(name: str) -> str:
+    """Plain-text symbol of a parameter for table headers: "k_b", "rail profile"."""
+    sym = SYMBOLS[name][0] if name in SYMBOLS else name
+    return sym.strip("$").replace("\\", "")
+
+
+def case_label(parameter: str, level: str) -> str:
+    """A one-at-a-time variant for a table row: "$k_b$ lower", "rail profile upper"."""
+    return f"{SYMBOLS[parameter][0] if parameter in SYMBOLS else parameter} {level}"
+
+
+def glossary(track: pm.Track = pm.NOMINAL_TRACK, wheel: pm.Wheel = pm.NOMINAL_WHEEL):
+    """Every symbol of the book: symbol, meaning, unit, nominal value, where defined.
+
+    Returns
+    -------
+    pandas.DataFrame
+    """
+    import pandas as pd
+
+    values = pm.parameters_dict(track, wheel)
+    values["poisson_ratio"] = track.youngs_modulus / (2 * track.shear_modulus) - 1
+    rows = []
+    for name, (sym, meaning, unit, _, where) in SYMBOLS.items():
+        if name in ("rail_profile", "speed"):
+            continue
+        rows.append({"symbol": sym, "meaning": meaning, "unit": unit,
+                     "nominal value": table_value(display(name, values[name])), "where defined": where})
+    rows.append({"symbol": SYMBOLS["speed"][0], "meaning": "train speed", "unit": "km/h",
+                 "nominal value": "0–300 (swept)", "where defined": SYMBOLS["speed"][4]})
+    for sym, meaning, unit, where in QUANTITIES:
+        rows.append({"symbol": sym, "meaning": meaning, "unit": unit, "nominal value": NOT_VARIED,
+                     "where defined": where})
+    return pd.DataFrame(rows)
