@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.util
+import os
 import sys
 from pathlib import Path
 
@@ -10,6 +11,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA = Path(__file__).resolve().parent / "data"
+HTML = ROOT / "_build" / "html"
+CHROMIUM = Path("/usr/bin/chromium")
 
 
 def _load_driver():
@@ -43,3 +46,21 @@ def root() -> Path:
 def data_dir() -> Path:
     """The folder of test fixtures."""
     return DATA
+
+
+@pytest.fixture(scope="session")
+def html_dir() -> Path:
+    """The built HTML book; the test fails when it is missing."""
+    if not (HTML / "index.html").is_file():
+        pytest.fail(f"built book missing: run `make book` first ({HTML.relative_to(ROOT)})")
+    return HTML
+
+
+@pytest.fixture(scope="session")
+def chromium() -> Path:
+    """The Chromium binary the rendering tests drive; missing: skip locally, fail on CI."""
+    if not CHROMIUM.is_file():
+        if os.environ.get("CI"):
+            pytest.fail(f"{CHROMIUM} is missing; `make test` installs it with apt-get")
+        pytest.skip(f"{CHROMIUM} is missing (local run; CI fails here)")
+    return CHROMIUM

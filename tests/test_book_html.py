@@ -17,9 +17,7 @@ from urllib.parse import unquote, urljoin, urlparse
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-HTML = ROOT / "_build" / "html"
 SCREENSHOTS = ROOT / "_build" / "screenshots"
-CHROMIUM = Path("/usr/bin/chromium")
 EXTERNAL = re.compile(r"^\s*(?:[a-z][a-z0-9+.-]*:)?//", re.I)
 ASSET_RELS = {"stylesheet", "preload", "prefetch", "preconnect", "dns-prefetch",
               "modulepreload", "icon", "shortcut", "apple-touch-icon", "manifest"}
@@ -97,13 +95,6 @@ def _toc_pages(driver) -> list[tuple[str, bool]]:
 
     notebooks = {c.docname for c in driver.read_toc(ROOT / "_toc.yml")}
     return [(doc, doc in notebooks) for doc in parse_toc_yaml(ROOT / "_toc.yml")]
-
-
-@pytest.fixture(scope="module")
-def html_dir() -> Path:
-    if not (HTML / "index.html").is_file():
-        pytest.fail(f"built book missing: run `make book` first ({HTML.relative_to(ROOT)})")
-    return HTML
 
 
 def test_every_toc_page_is_built(html_dir, driver):
@@ -189,15 +180,6 @@ def server(html_dir):
     finally:
         httpd.shutdown()
         httpd.server_close()
-
-
-@pytest.fixture(scope="module")
-def chromium() -> Path:
-    if not CHROMIUM.is_file():
-        if os.environ.get("CI"):
-            pytest.fail(f"{CHROMIUM} is missing; `make test` installs it with apt-get")
-        pytest.skip(f"{CHROMIUM} is missing (local run; CI fails here)")
-    return CHROMIUM
 
 
 def _chromium(chromium: Path, *args: str) -> subprocess.CompletedProcess:

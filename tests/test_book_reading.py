@@ -13,7 +13,6 @@ from __future__ import annotations
 import functools
 import http.server
 import json
-import os
 import re
 import subprocess
 import tempfile
@@ -24,8 +23,6 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-HTML = ROOT / "_build" / "html"
-CHROMIUM = Path("/usr/bin/chromium")
 WIDTHS = (1280, 768)
 SLACK_PX = 1.0
 
@@ -115,22 +112,6 @@ def _chapters() -> list[str]:
     for entry in toc.get("chapters", []):
         names.append(entry["file"])
     return [re.sub(r"\.(ipynb|md)$", "", n) for n in names]
-
-
-@pytest.fixture(scope="module")
-def html_dir() -> Path:
-    if not (HTML / "index.html").is_file():
-        pytest.fail("built book missing: run `make book` first")
-    return HTML
-
-
-@pytest.fixture(scope="module")
-def chromium() -> Path:
-    if not CHROMIUM.is_file():
-        if os.environ.get("CI"):
-            pytest.fail(f"{CHROMIUM} is missing; `make test` installs it with apt-get")
-        pytest.skip(f"{CHROMIUM} is missing (local run; CI fails here)")
-    return CHROMIUM
 
 
 @pytest.fixture(scope="module")
