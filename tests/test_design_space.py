@@ -2,15 +2,14 @@
 the Dask path on a local cluster, progress bars and the ``trackdeg sweep`` command line."""
 
 import os
-import signal
 import subprocess
 import sys
 import textwrap
-import time
 
 import numpy as np
 import pytest
 import xarray as xr
+from sweep_child import SLOW, kill_when_chunks
 
 import trackdeg as td
 from trackdeg import cli
@@ -95,7 +94,6 @@ def test_validation(kwargs, match):
         td.sweep(client="serial", **kwargs)
 
 
-SLOW = dict(speed=[30.0, 31.0], ballast_stiffness=[30e6, 60e6, 90e6, 120e6, 150e6], chunk_size=1)
 SLOW_NUMERICS = "td.Numerics(harmonics=100)"  # ~0.1 s a case: slow enough to kill halfway
 
 
@@ -106,16 +104,7 @@ def test_resume_after_kill(tmp_path, monkeypatch):
         import trackdeg as td
         td.sweep(numerics={SLOW_NUMERICS}, client="serial", store={str(store)!r}, progress=False, **{SLOW!r})
     """)
-    proc = subprocess.Popen([sys.executable, "-c", script])
-    deadline = time.monotonic() + 60
-    try:
-        while len(list(parts.glob("chunk-*.nc"))) < 2:
-            assert proc.poll() is None, "the sweep ended before it could be killed"
-            assert time.monotonic() < deadline
-            time.sleep(0.01)
-        proc.send_signal(signal.SIGKILL)
-    finally:
-        proc.wait()
+    kill_when_chunks(subprocess.Popen([sys.executable, "-c", script]), parts, 2, timeout=60)
     assert not store.exists()
     finished = len(list(parts.glob("chunk-*.nc")))
     assert 2 <= finished < 10

@@ -3,22 +3,20 @@ mixed, nothing deleted that is not the store's own, every unsolvable case named 
 
 import os
 import shutil
-import signal
 import subprocess
 import sys
 import textwrap
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 import xarray as xr
+from sweep_child import SLOW, kill_when_chunks
 
 import trackdeg as td
 from trackdeg.io import load_results
 
 PACKAGE = Path(td.__file__).resolve().parent
-SLOW = dict(speed=[30.0, 31.0], ballast_stiffness=[30e6, 60e6, 90e6, 120e6, 150e6], chunk_size=1)
 NUMERICS = td.Numerics(harmonics=100)  # ~0.1 s a case: slow enough to kill halfway
 FAST = dict(speed=[30.0], ballast_stiffness=[50e6, 60e6], client="serial", progress=False)
 
@@ -50,15 +48,7 @@ def run_child(store, pythonpath=None, kill_after=None, kwargs="FAST"):
     if kill_after is None:
         assert proc.wait(timeout=300) == 0
         return
-    deadline = time.monotonic() + 120
-    try:
-        while len(list(parts_of(store).glob("chunk-*.nc"))) < kill_after:
-            assert proc.poll() is None, "the sweep ended before it could be killed"
-            assert time.monotonic() < deadline
-            time.sleep(0.01)
-        proc.send_signal(signal.SIGKILL)
-    finally:
-        proc.wait()
+    kill_when_chunks(proc, parts_of(store), kill_after, timeout=120)
 
 
 def fresh_slow():
