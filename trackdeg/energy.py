@@ -152,7 +152,22 @@ def load_work(solution: Solution) -> float:
 
 @dataclass(frozen=True)
 class EnergyBalance:
-    """Energies per wheel passage (J): work in, pad and ballast dissipation."""
+    """Energies per wheel passage (J): work in, pad and ballast dissipation.
+
+    Attributes
+    ----------
+    work : float
+        Work of the moving contact force, :func:`load_work` [J].
+    pad : float
+        Dissipation in the railpad damper of one support, :func:`pad_dissipation` [J].
+    ballast : float
+        Dissipation in the ballast damper of one support, :func:`ballast_dissipation` [J] (eq 43).
+
+    References
+    ----------
+    Sadri & Steenbergen (2018), Section 2.2.1, eq (43) (the ballast term).
+    https://doi.org/10.1016/j.jsv.2018.01.029
+    """
 
     work: float
     pad: float

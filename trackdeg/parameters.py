@@ -42,8 +42,27 @@ def check_parameter(name: str, value: object, info: ParameterInfo | None = None)
     the valid range: booleans, other strings and types, NaN and infinities,
     values <= 0 (< 0 where zero is allowed) and values outside the plausible
     range (the message suggests the unit slip, e.g. MN/m for N/m). Values are
-    quoted as the user gave them. ``info`` (default: that of ``name``) is the
-    :class:`ParameterInfo` checked against (:meth:`ParameterInfo.check`).
+    quoted as the user gave them.
+
+    Parameters
+    ----------
+    name : str
+        Parameter name, a key of :data:`PARAMETERS` (``"pad_stiffness"``).
+    value : object
+        The value as given, meant in the parameter's SI unit (:data:`UNITS`).
+    info : ParameterInfo, optional
+        What the value is checked against (:meth:`ParameterInfo.check`);
+        default that of ``name``.
+
+    Returns
+    -------
+    float
+        The value [the parameter's unit].
+
+    Raises
+    ------
+    ValueError
+        For an unknown name or a refused value, in one line.
     """
     return (info or parameter_info(name)).check(value, name)
 
@@ -278,7 +297,18 @@ WHEEL_PARAMETERS = tuple(f.name for f in dataclasses.fields(Wheel))
 
 
 def parameter_info(name: str) -> ParameterInfo:
-    """The :class:`ParameterInfo` of parameter ``name``; ValueError lists the valid names."""
+    """The :class:`ParameterInfo` of parameter ``name``; ValueError lists the valid names.
+
+    Parameters
+    ----------
+    name : str
+        A :class:`Track` or :class:`Wheel` field name.
+
+    Returns
+    -------
+    ParameterInfo
+        Its unit, long name, symbol, Table 1 levels, display scale and plausible range.
+    """
     try:
         return PARAMETERS[name]
     except KeyError:
@@ -314,6 +344,11 @@ def rail_profile(name: str, track: Track = NOMINAL_TRACK) -> Track:
     -------
     Track
         Named ``name``.
+
+    References
+    ----------
+    Sadri & Steenbergen (2018), Table 1 (the "paper" profiles);
+    EN 13674-1 (the section values). https://doi.org/10.1016/j.jsv.2018.01.029
     """
     if name not in RAIL_PROFILES:
         raise ValueError(f"unknown rail profile {name!r}; valid: {sorted(RAIL_PROFILES)}")
@@ -364,10 +399,33 @@ def track_and_wheel(namespace: dict, track: Track = NOMINAL_TRACK,
     replaces the value of ``track``/``wheel``; other keys are ignored. This is how
     a chapter's ``parameters`` cell (one variable per physical parameter, SI
     units) becomes validated objects: ``track, wheel = track_and_wheel(globals())``.
+
+    Parameters
+    ----------
+    namespace : dict
+        Names -> values; the values of parameter names are in their SI unit (:data:`UNITS`).
+    track, wheel : Track, Wheel
+        The track and wheel to start from (default nominal).
+
+    Returns
+    -------
+    tuple of Track and Wheel
+        As :func:`with_parameters` gives them.
     """
     return with_parameters(track, wheel, **{k: v for k, v in namespace.items() if k in PARAMETERS})
 
 
 def parameters_dict(track: Track, wheel: Wheel) -> dict[str, float]:
-    """All parameters of ``track`` and ``wheel`` as a flat dict (SI units, derived ones resolved)."""
+    """All parameters of ``track`` and ``wheel`` as a flat dict (SI units, derived ones resolved).
+
+    Parameters
+    ----------
+    track : Track
+    wheel : Wheel
+
+    Returns
+    -------
+    dict
+        Parameter name -> value [its unit, :data:`UNITS`], track fields first.
+    """
     return {n: getattr(track, n) for n in TRACK_PARAMETERS} | {n: getattr(wheel, n) for n in WHEEL_PARAMETERS}

@@ -9,6 +9,7 @@ from __future__ import annotations
 import functools
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import kernels
 from .parameters import Track
@@ -24,7 +25,7 @@ def check_beam(beam: str) -> str:
     return b
 
 
-def beam_operator(track: Track, beam: str, wavenumber, omega):
+def beam_operator(track: Track, beam: str, wavenumber: ArrayLike, omega: ArrayLike) -> np.ndarray:
     """Dynamic stiffness of the free rail for a wave exp(j(omega t + k x)), N/m^2.
 
     Euler-Bernoulli: Lambda = EI k^4 - rho A omega^2 (eq 26).
@@ -116,7 +117,7 @@ def floquet_sum(track: Track, beam: str, xi, omega):
     return out.reshape(xi.shape)
 
 
-def greens_function(track: Track, beam: str, distance, omega):
+def greens_function(track: Track, beam: str, distance: ArrayLike, omega: ArrayLike) -> np.ndarray:
     """Receptance of the free infinite rail to a unit harmonic point force, m/N.
 
     Appendix A, eqs (A.1)-(A.5): G(x) = u1 exp(-j k1 abs(x)) + u2 exp(-k2 abs(x)), with

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.optimize import minimize_scalar
 
 from .moving import one_blas_thread
@@ -18,7 +19,7 @@ except within about 20 Hz of the pinned-pinned frequency, where the undamped mod
 POSITIONS = {"sleeper": 0.0, "midspan": 0.5}
 
 
-def _offset(position) -> float:
+def _offset(position: str | float) -> float:
     if isinstance(position, str):
         if position not in POSITIONS:
             raise ValueError(f"position = {position!r}; valid: {sorted(POSITIONS)} or a number in [0, 1)")
@@ -26,7 +27,7 @@ def _offset(position) -> float:
     return float(position)
 
 
-def wheel_stiffness(wheel: Wheel, omega):
+def wheel_stiffness(wheel: Wheel, omega: ArrayLike) -> np.ndarray:
     """Dynamic stiffness the wheel adds to the rail through the contact spring, N/m (eq A.8).
 
     Z_w = k_H m_w omega^2 / (k_H - m_w omega^2); it enters eq (A.6) with a plus sign.
@@ -36,8 +37,9 @@ def wheel_stiffness(wheel: Wheel, omega):
     return kh * mw * w2 / (kh - mw * w2)
 
 
-def receptance(track: Track, frequency, position="midspan", *, wheel: Wheel | None = None,
-               wheel_position: float = 0.0, beam: str = "timoshenko", sleepers: int = DEFAULT_SLEEPERS):
+def receptance(track: Track, frequency: ArrayLike, position: str | float = "midspan", *,
+               wheel: Wheel | None = None, wheel_position: float = 0.0, beam: str = "timoshenko",
+               sleepers: int = DEFAULT_SLEEPERS) -> complex | np.ndarray:
     """Rail receptance at the excitation point, m/N (eq A.6).
 
     A harmonic point force at x = 0 on the rail, with sleepers at
@@ -50,22 +52,32 @@ def receptance(track: Track, frequency, position="midspan", *, wheel: Wheel | No
 
     Parameters
     ----------
+    track : Track
+        The track.
     frequency : array_like
         Frequency [Hz], > 0.
     position : {"sleeper", "midspan"} or float
-        Excitation point: above a sleeper, at midspan, or a fraction of l_s.
+        Excitation point: above a sleeper, at midspan, or a fraction of l_s [1].
     wheel : Wheel, optional
         Couple a stationary wheel mass through the contact spring.
     wheel_position : float
         Where the wheel stands [m] from the excitation point (0: at it, the
         configuration of a rolling wheel; -l_s/2 with ``position="midspan"``:
         above the neighbouring sleeper).
+    beam : {"timoshenko", "euler"}
+        Beam theory of the rail.
     sleepers : int
         Number of sleepers N_s kept.
 
     Returns
     -------
-    ndarray of complex
+    complex or numpy.ndarray
+        Receptance at the excitation point [m N-1], the shape of ``frequency``.
+
+    References
+    ----------
+    Sadri & Steenbergen (2018), Appendix A, eqs (A.6)-(A.8).
+    https://doi.org/10.1016/j.jsv.2018.01.029
     """
     beam = check_beam(beam)
     f = np.atleast_1d(np.asarray(frequency, dtype=float))
@@ -109,7 +121,8 @@ def _local_peaks(mag):
 
 
 def pinned_pinned_frequency(track: Track, *, beam: str = "timoshenko",
-                            bracket=(700.0, 1300.0), sleepers: int = DEFAULT_SLEEPERS) -> float:
+                            bracket: tuple[float, float] = (700.0, 1300.0),
+                            sleepers: int = DEFAULT_SLEEPERS) -> float:
     """Frequency of the pinned-pinned peak of the free track's midspan receptance, Hz.
 
     The local maximum of abs(receptance) at midspan within ``bracket`` (Hz) that
@@ -187,8 +200,8 @@ def pinned_pinned_closed_form(track: Track, beam: str = "timoshenko") -> float:
     return float(np.sqrt(mu) / (2 * np.pi))
 
 
-def first_resonance(track: Track, *, wheel: Wheel | None = None, position="sleeper",
-                    beam: str = "timoshenko", bracket=(5.0, 500.0),
+def first_resonance(track: Track, *, wheel: Wheel | None = None, position: str | float = "sleeper",
+                    beam: str = "timoshenko", bracket: tuple[float, float] = (5.0, 500.0),
                     sleepers: int = DEFAULT_SLEEPERS) -> float:
     """Frequency of the lowest peak of abs(receptance) in ``bracket`` (Hz), Hz.
 

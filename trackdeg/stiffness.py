@@ -213,7 +213,7 @@ def midspan_static_stiffness(track: Track, beam: str = "timoshenko") -> float:
     return static_stiffness(track, track.sleeper_spacing / 2, beam=beam)
 
 
-def dynamic_stiffness(solution: Solution, samples: int | None = None):
+def dynamic_stiffness(solution: Solution, samples: int | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Dynamic track stiffness over one sleeper-passing period (eqs 53-55), N/m.
 
     Returns ``(time, k_dyn1, k_dyn2)``: k_dyn1 = Q / w_b(vt, t) (eq 54) and
@@ -248,7 +248,7 @@ def dynamic_stiffness(solution: Solution, samples: int | None = None):
     return t, solution.wheel.wheel_load / u, force / u
 
 
-def dynamic_stiffness_variation(solution: Solution, samples: int | None = None):
+def dynamic_stiffness_variation(solution: Solution, samples: int | None = None) -> tuple[float, float]:
     """(max - min) of k_dyn1 and k_dyn2 over a period, in % of k_st at midspan (eq 56).
 
     Parameters

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .parameters import Track
 
@@ -15,7 +16,7 @@ def _parts(track: Track, omega):
     return pad, ballast, sleeper
 
 
-def support_stiffness(track: Track, omega):
+def support_stiffness(track: Track, omega: ArrayLike) -> complex | np.ndarray:
     """Dynamic stiffness of one support seen by the rail, N/m (eq 22, eq A.7).
 
     G(omega) = (k_p + j omega c_p)(-omega^2 M_s + j omega c_b + k_b)
@@ -42,7 +43,7 @@ def support_stiffness(track: Track, omega):
     return pad * (sleeper + ballast) / (sleeper + pad + ballast)
 
 
-def sleeper_transfer(track: Track, omega):
+def sleeper_transfer(track: Track, omega: ArrayLike) -> complex | np.ndarray:
     """Sleeper displacement per rail displacement at the support, 1 (eq 19).
 
     Parameters
@@ -67,7 +68,7 @@ def sleeper_transfer(track: Track, omega):
     return pad / (sleeper + pad + ballast)
 
 
-def support_parts(track: Track, omega):
+def support_parts(track: Track, omega: ArrayLike) -> tuple[complex | np.ndarray, complex | np.ndarray]:
     """(support stiffness G [N/m], sleeper transfer H_s [1]) together (eqs 19, 22)."""
     pad, ballast, sleeper = _parts(track, omega)
     transfer = pad / (sleeper + pad + ballast)
