@@ -1,5 +1,6 @@
 """The book's symbols: one table of symbol, meaning, display unit and where defined, the labels built
-from it, and the glossary.
+from it, and the glossary. The display units and scales of the track and wheel parameters are those
+of their fields (:data:`trackdeg.PARAMETERS`).
 
 :data:`SYMBOLS` serves Table 1, Table 2, the glossary and the figures' labels;
 :data:`QUANTITIES` lists the derived quantities the glossary adds.
@@ -16,27 +17,38 @@ __all__ = ["NOT_VARIED", "QUANTITIES", "SHORT_NAMES", "SYMBOLS", "case_label", "
 NOT_VARIED = "–"
 """Table 1's lower and upper cells of a parameter the study does not vary."""
 
+_PARAMETER_SYMBOLS = {
+    # name: (symbol, meaning, where defined[, display unit, where the page writes it otherwise than the field])
+    "bending_stiffness": (r"$EI$", "rail bending stiffness", "eq (3)"),
+    "mass_per_length": (r"$\rho A$", "rail mass per unit length", "eq (2)"),
+    "shear_coefficient": (r"$\kappa$", "Timoshenko shear coefficient", "eqs (2)–(3)", "–"),
+    "youngs_modulus": (r"$E$", "Young's modulus of rail steel", r"Sec 3 ($G = E/2(1 + \nu)$)"),
+    "poisson_ratio": (r"$\nu$", "Poisson's ratio of rail steel", r"Sec 3 ($G = E/2(1 + \nu)$)", "–"),
+    "shear_modulus": (r"$G$", r"shear modulus of rail steel, $E/2(1 + \nu)$", "eqs (2)–(3)"),
+    "density": (r"$\rho$", "density of rail steel", r"eq (3) ($\rho I$)", "kg/m³"),
+    "pad_stiffness": (r"$k_p$", "railpad stiffness", "eq (5)"),
+    "pad_damping": (r"$c_p$", "railpad damping", "eq (5)"),
+    "sleeper_mass": (r"$M_s$", "sleeper mass per rail (half a sleeper)", "eq (6)"),
+    "sleeper_spacing": (r"$l_s$", "sleeper spacing", "eq (7)"),
+    "ballast_stiffness": (r"$k_b$", "ballast/subgrade stiffness per sleeper and rail", "eq (6)"),
+    "ballast_damping": (r"$c_b$", "ballast/subgrade damping per sleeper and rail", "eq (6)"),
+    "wheel_mass": (r"$m_w$", "unsprung wheel mass", "eq (1)"),
+    "wheel_load": (r"$Q$", "static wheel load (half the axle load)", r"eq (1) ($m_\mathrm{tot}g$)"),
+    "contact_stiffness": (r"$k_H$", r"linearised Hertz contact stiffness, $\sqrt[3]{3\times10^{22}\,Q}$ ($Q$ in N)",
+                          "eq (4); Sec 3"),
+}
+"""The page's symbol, meaning and reference of each Track/Wheel field; its display scale (and unit,
+unless given) are the field's own (:class:`trackdeg.ParameterInfo`)."""
+
+
+def _parameter_row(name: str, symbol: str, meaning: str, where: str, unit: str | None = None) -> tuple:
+    info = pm.PARAMETERS[name]
+    return symbol, meaning, unit or info.display_units, info.display_scale, where
+
+
 SYMBOLS = {
     # name: (symbol, meaning, display unit, display scale (display = SI * scale), where defined)
-    "bending_stiffness": (r"$EI$", "rail bending stiffness", "MN m²", 1e-6, "eq (3)"),
-    "mass_per_length": (r"$\rho A$", "rail mass per unit length", "kg/m", 1.0, "eq (2)"),
-    "shear_coefficient": (r"$\kappa$", "Timoshenko shear coefficient", "–", 1.0, "eqs (2)–(3)"),
-    "youngs_modulus": (r"$E$", "Young's modulus of rail steel", "GPa", 1e-9, r"Sec 3 ($G = E/2(1 + \nu)$)"),
-    "poisson_ratio": (r"$\nu$", "Poisson's ratio of rail steel", "–", 1.0, r"Sec 3 ($G = E/2(1 + \nu)$)"),
-    "shear_modulus": (r"$G$", r"shear modulus of rail steel, $E/2(1 + \nu)$", "GPa", 1e-9, "eqs (2)–(3)"),
-    "density": (r"$\rho$", "density of rail steel", "kg/m³", 1.0, r"eq (3) ($\rho I$)"),
-    "pad_stiffness": (r"$k_p$", "railpad stiffness", "MN/m", 1e-6, "eq (5)"),
-    "pad_damping": (r"$c_p$", "railpad damping", "kN s/m", 1e-3, "eq (5)"),
-    "sleeper_mass": (r"$M_s$", "sleeper mass per rail (half a sleeper)", "kg", 1.0, "eq (6)"),
-    "sleeper_spacing": (r"$l_s$", "sleeper spacing", "m", 1.0, "eq (7)"),
-    "ballast_stiffness": (r"$k_b$", "ballast/subgrade stiffness per sleeper and rail", "MN/m", 1e-6,
-                          "eq (6)"),
-    "ballast_damping": (r"$c_b$", "ballast/subgrade damping per sleeper and rail", "kN s/m", 1e-3,
-                        "eq (6)"),
-    "wheel_mass": (r"$m_w$", "unsprung wheel mass", "kg", 1.0, "eq (1)"),
-    "wheel_load": (r"$Q$", "static wheel load (half the axle load)", "kN", 1e-3, r"eq (1) ($m_\mathrm{tot}g$)"),
-    "contact_stiffness": (r"$k_H$", r"linearised Hertz contact stiffness, $\sqrt[3]{3\times10^{22}\,Q}$ ($Q$ in N)",
-                          "MN/m", 1e-6, "eq (4); Sec 3"),
+    **{name: _parameter_row(name, *row) for name, row in _PARAMETER_SYMBOLS.items()},
     "speed": (r"$v$", "train speed", "km/h", 3.6, "eqs (1)–(2)"),
     "rail_profile": ("rail profile", "rail section (EI, ρA)", "", 1.0, "Table 1"),
 }
