@@ -58,7 +58,7 @@ def test_threaded_dask_sweep_flags_the_right_cases():
     distributed = pytest.importorskip("distributed")
     speeds = [SLOW_KMH, FAST_KMH, SLOW_KMH, FAST_KMH, FAST_KMH, SLOW_KMH, FAST_KMH, SLOW_KMH]
     with distributed.Client(processes=False, n_workers=1, threads_per_worker=4, dashboard_address=None) as client:
-        with pytest.warns(td.ConvergenceWarning, match="4 of 8 cases not converged"):
+        with pytest.warns(td.ConvergenceWarning, match="4 of 8 cases have an error estimate above the tolerance"):
             ds = td.sweep(speed_kmh=speeds, client=client, chunk_size=1)
     flagged = ds.error_estimate.values > td.DEFAULT_NUMERICS.tolerance
     assert list(flagged) == [kmh == SLOW_KMH for kmh in speeds]

@@ -59,6 +59,46 @@ WAVEFORM_OUTPUTS = ("contact_force_range", "contact_force_amplitude",
                     "dynamic_stiffness_variation_1", "dynamic_stiffness_variation_2")
 OUTPUTS = ENERGY_OUTPUTS + WAVEFORM_OUTPUTS
 """Outputs with an error estimate (names of :data:`trackdeg.parametric.VARIABLES`)."""
+OUTPUT_SYMBOLS = {"energy_per_unit_damping": "$E_b/c_b$", "ballast_energy": "$E_b$",
+                  "contact_force_range": "contact-force range", "contact_force_amplitude": "contact-force amplitude",
+                  "dynamic_stiffness_variation_1": r"$\Delta k_\mathrm{dyn,1}$",
+                  "dynamic_stiffness_variation_2": r"$\Delta k_\mathrm{dyn,2}$"}
+"""How a page's accuracy table names each output (:meth:`ConvergenceLog.report`)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Shortfall:
+    """An output whose error estimate exceeds its tolerance, in ``cases`` cases.
+
+    Carried by a :class:`ConvergenceWarning` (attribute ``shortfalls``) so that a page can
+    tabulate what its warnings say (:meth:`ConvergenceLog.report`).
+
+    Attributes
+    ----------
+    output : str
+        The output's name (a key of :data:`OUTPUT_SYMBOLS`).
+    largest : float
+        Its largest relative error estimate [1].
+    tolerance : float
+        The tolerance it is held to [1] (``Numerics.tolerance`` or ``waveform_tolerance``).
+    cases : int
+        Cases over the tolerance.
+    where : str
+        The case of the largest estimate, in words (speed in km/h, what differs from the design).
+    """
+
+    output: str
+    largest: float
+    tolerance: float
+    cases: int = 1
+    where: str = ""
+
+
+def warn_shortfalls(message: str, shortfalls, stacklevel: int = 2) -> None:
+    """Warn (:class:`ConvergenceWarning`) with ``message``, the warning carrying ``shortfalls``."""
+    warning = ConvergenceWarning(message)
+    warning.shortfalls = tuple(shortfalls)
+    warnings.warn(warning, stacklevel=stacklevel + 1)
 
 
 def _waveforms(solution: Solution, samples: int | None):
@@ -189,19 +229,21 @@ def output_errors(solution: Solution, outputs=OUTPUTS, samples: int | None = Non
     return {k: float(out[k]) for k in outputs}
 
 
+def _over(solution: Solution, errors: dict) -> list[tuple[str, float, float]]:
+    """(output, estimate, tolerance) of each output of ``errors`` above its tolerance."""
+    nu = solution.numerics
+    tols = {name: nu.tolerance if name in ENERGY_OUTPUTS else nu.waveform_tolerance for name in errors}
+    return [(name, err, tols[name]) for name, err in errors.items() if err > tols[name]]
+
+
 def output_messages(solution: Solution, errors: dict) -> list[str]:
     """One message per output of ``errors`` whose estimate exceeds its tolerance (see :func:`check_outputs`);
     a return value, for verdicts that must not depend on capturing warnings (threads)."""
-    nu = solution.numerics
     n = solution.harmonic_index.size // 2
     field = harmonics_advice(solution)
-    out = []
-    for name, err in errors.items():
-        tol = nu.tolerance if name in ENERGY_OUTPUTS else nu.waveform_tolerance
-        if err > tol:
-            out.append(f"{name}: error estimate {err:.1e} exceeds tolerance {tol:g} at speed "
-                       f"{solution.speed:g} m/s (N_t = {n}): raise Numerics.{field}")
-    return out
+    return [f"{name}: error estimate {err:.1e} exceeds tolerance {tol:g} at speed {solution.speed:g} m/s "
+            f"({3.6 * solution.speed:.4g} km/h, N_t = {n}): raise Numerics.{field}"
+            for name, err, tol in _over(solution, errors)]
 
 
 def check_outputs(solution: Solution, errors: dict) -> None:
@@ -209,7 +251,8 @@ def check_outputs(solution: Solution, errors: dict) -> None:
 
     E_b/c_b and the ballast energy against ``Numerics.tolerance``, the waveform
     outputs against ``Numerics.waveform_tolerance``; the message names the
-    output and the Numerics field to raise.
+    output and the Numerics field to raise, and the warning carries a
+    :class:`Shortfall` per output.
 
     Parameters
     ----------
@@ -223,22 +266,29 @@ def check_outputs(solution: Solution, errors: dict) -> None:
     ConvergenceWarning
         For each output above its tolerance.
     """
-    for message in output_messages(solution, errors):
-        warnings.warn(message, ConvergenceWarning, stacklevel=2)
+    where = f"{3.6 * solution.speed:.4g} km/h"
+    for (name, err, tol), message in zip(_over(solution, errors), output_messages(solution, errors)):
+        warn_shortfalls(message, [Shortfall(name, err, tol, where=where)], stacklevel=2)
+
+
+def _percent(x: float) -> str:
+    """A relative error in per cent, two significant digits: 0.083 %, 1 %, 1400 %."""
+    return f"{100 * x:.2g} %" if x < 1 else f"{100 * x:.0f} %"
 
 
 class ConvergenceLog:
     """The convergence warnings of a session, recorded instead of printed.
 
-    A page that computes many results reports their accuracy once, in words, rather
-    than as warnings with the file and line that raised them. While the log runs,
-    every :class:`ConvergenceWarning` is kept (each occurrence, not only the
-    first per line of code); other warnings are shown as usual. Start it with
+    A page that computes many results reports their accuracy once, in a table,
+    rather than as warnings with the file and line that raised them. While the
+    log runs, every :class:`ConvergenceWarning` is kept (each occurrence, not only
+    the first per line of code); other warnings are shown as usual. Start it with
     :func:`record_convergence`.
     """
 
     def __init__(self):
         self.messages: list[str] = []
+        self.shortfalls: list[Shortfall] = []
         self._shown = None
 
     def start(self) -> ConvergenceLog:
@@ -256,24 +306,53 @@ class ConvergenceLog:
             warnings.filterwarnings("default", category=ConvergenceWarning)
 
     def _show(self, message, category, filename, lineno, file=None, line=None):
-        if issubclass(category, ConvergenceWarning):
-            self.messages.append(str(message))
-        else:
+        if not issubclass(category, ConvergenceWarning):
             self._shown(message, category, filename, lineno, file, line)
+        elif getattr(message, "shortfalls", ()):
+            self.shortfalls.extend(message.shortfalls)
+        else:
+            self.messages.append(str(message))
+
+    def table(self) -> list[dict]:
+        """One row per output over its tolerance: cases over it, the largest estimate and where."""
+        rows = {}
+        for f in self.shortfalls:
+            row = rows.setdefault(f.output, {"cases": 0, "worst": f})
+            row["cases"] += f.cases
+            if f.largest > row["worst"].largest:
+                row["worst"] = f
+        out = []
+        for name, row in rows.items():
+            worst = row["worst"]
+            out.append({"result": OUTPUT_SYMBOLS.get(name, name),
+                        "cases over tolerance": row["cases"],
+                        "largest estimate": _percent(worst.largest), "tolerance": _percent(worst.tolerance),
+                        "worst case": worst.where or "–"})
+        return out
 
     def report(self) -> str:
-        """The recorded warnings as a Markdown paragraph (with a list when there are any)."""
-        if not self.messages:
-            return ("Every result on this page met its convergence tolerance: no solve and no sweep "
-                    "reported an error estimate above it.")
-        counts = dict.fromkeys(self.messages, 0)
-        for message in self.messages:
-            counts[message] += 1
-        lines = [f"- {message}" + (f" ({n} times)" if n > 1 else "") for message, n in counts.items()]
-        return (f"{len(self.messages)} computation{'s' * (len(self.messages) > 1)} on this page reported an "
-                "error estimate above its tolerance (the solver's warnings, each once; a sweep counts its "
-                "cases). The numbers concerned are less accurate than the tolerance says; the message "
-                "names the truncation to raise in the chapter's numerics:\n\n" + "\n".join(lines))
+        """What the log holds as Markdown: a table of the outputs over their tolerance (:meth:`table`),
+        then any other warnings, each once."""
+        if not self.messages and not self.shortfalls:
+            return ("No solve and no sweep on this page reported an error estimate above its tolerance. "
+                    "(A solve made on purpose with a coarse truncation, to show its error, does not report; "
+                    "the page says so where it uses one.)")
+        parts = []
+        rows = self.table()
+        if rows:
+            head = list(rows[0])
+            parts.append("Some results on this page have an error estimate above their tolerance. The "
+                         "estimates are meant to bound the error from above (the true error is usually smaller); "
+                         "the chapter's numerics name the truncation to raise:\n\n"
+                         + "\n".join("| " + " | ".join(str(r[k]) for k in head) + " |"
+                                      for r in [dict(zip(head, head)), dict.fromkeys(head, "---"), *rows]))
+        if self.messages:
+            counts = dict.fromkeys(self.messages, 0)
+            for message in self.messages:
+                counts[message] += 1
+            parts.append("Other warnings of the solver, each once:\n\n" + "\n".join(
+                f"- {message}" + (f" ({n} times)" if n > 1 else "") for message, n in counts.items()))
+        return "\n\n".join(parts)
 
 
 def record_convergence() -> ConvergenceLog:

@@ -37,8 +37,11 @@ VARIABLES = {
 }
 """Quantities a case can return: name -> (units, long_name); each waveform output of a sweep also gets
 its own error estimate, ``error_estimate_<output>`` (:func:`result_names`)."""
-SWEEP_OUTPUTS = ("energy_per_unit_damping", "ballast_energy", "contact_force_range")
-"""What :func:`trackdeg.speed_sweep` returns, besides the error estimate (and the dynamic stiffness on request)."""
+SWEEP_OUTPUTS = ("energy_per_unit_damping", "ballast_energy")
+"""What :func:`trackdeg.speed_sweep` returns by default, besides the error estimate: the paper's
+degradation indicator. Waveform outputs (the contact-force range, the dynamic stiffness) are asked for
+with ``outputs=``: each needs its own error estimate (a second solve at twice the harmonics), which
+costs about five times the energy alone, and at low speed more harmonics than E_b/c_b does."""
 STIFFNESS_OUTPUTS = ("dynamic_stiffness_variation_1", "dynamic_stiffness_variation_2")
 
 OK, NOT_CONVERGED, FAILED = 0, 1, 2

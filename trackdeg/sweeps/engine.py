@@ -22,9 +22,10 @@ import warnings
 import numpy as np
 import xarray as xr
 
-from ..moving import DEFAULT_NUMERICS, ConvergenceWarning, Numerics
-from ..parameters import NOMINAL_TRACK, NOMINAL_WHEEL, Track, Wheel
-from .cases import FAILED, NOT_CONVERGED, CaseError, ChunkResult, code_fingerprint, result_names
+from ..accuracy import Shortfall, warn_shortfalls
+from ..moving import DEFAULT_NUMERICS, Numerics
+from ..parameters import NOMINAL_TRACK, NOMINAL_WHEEL, PARAMETERS, Track, Wheel, parameters_dict
+from .cases import FAILED, NOT_CONVERGED, CaseError, ChunkResult, code_fingerprint, estimate_name, result_names
 from .executors import client_for, progress_bar, run_dask, run_serial
 from .plan import Plan, build_plan, dataset, unsolvable
 from .store import Store, version
@@ -33,6 +34,36 @@ MAX_CHUNK = 1000
 SERIAL_BELOW = 64
 """Sweeps with fewer cases than this run in-process when no client is given."""
 ON_ERROR = ("raise", "nan")
+
+
+def _estimate_variable(output: str) -> str:
+    return "error_estimate" if output == "energy_per_unit_damping" else estimate_name(output)
+
+
+def case_words(values: xr.DataArray, plan: Plan) -> str:
+    """The case where ``values`` is largest, in words: its speed in km/h and what differs there from
+    the plan's track and wheel (display units)."""
+    at = values.isel(values.argmax(...)) if values.ndim else values
+    speed = float(at["speed_kmh"]) if "speed_kmh" in at.coords else 3.6 * plan.fixed.get("speed", np.nan)
+    design = parameters_dict(plan.track, plan.wheel)
+    parts = [f"{speed:.4g} km/h"] if np.isfinite(speed) else []
+    for name, value in at.coords.items():
+        if name in PARAMETERS and not np.isclose(float(value), design.get(name, np.nan)):
+            info = PARAMETERS[name]
+            parts.append(f"${info.symbol}$ = {float(value) * info.display_scale:.4g} {info.display_units}")
+    return ", ".join(parts)
+
+
+def shortfalls(ds: xr.Dataset, plan: Plan) -> list[Shortfall]:
+    """Each output of a sweep's result whose estimate exceeds its tolerance, with its worst case."""
+    nu, out = plan.numerics, []
+    for name in (str(k) for k in ds.data_vars if str(k).startswith("error_estimate")):
+        output = "energy_per_unit_damping" if name == "error_estimate" else name.removeprefix("error_estimate_")
+        tol = nu.tolerance if name == "error_estimate" else nu.waveform_tolerance
+        count = int((ds[name] > tol).sum())
+        if count:
+            out.append(Shortfall(output, float(ds[name].max()), tol, count, case_words(ds[name], plan)))
+    return out
 
 
 def default_chunk_size(n_cases: int) -> int:
@@ -233,15 +264,9 @@ class _Runner:
         ds = dataset(plan, self.flat, self.status, attrs)
         slow = int(np.sum(self.status == NOT_CONVERGED))
         if slow:
-            nu = plan.numerics
-            over = []  # which outputs, in how many cases, how far
-            for k in (str(k) for k in ds.data_vars if str(k).startswith("error_estimate")):
-                tol = nu.tolerance if k == "error_estimate" else nu.waveform_tolerance
-                count = int((ds[k] > tol).sum())
-                if count:
-                    name = "E_b/c_b" if k == "error_estimate" else k.removeprefix("error_estimate_")
-                    over.append(f"{name} in {count} (estimates up to {float(ds[k].max()):.1e}, tolerance {tol:g}; "
-                                f"variable {k})")
-            warnings.warn(f"{slow} of {n} cases not converged: {'; '.join(over)}; first: {self.convergence}",
-                          ConvergenceWarning, stacklevel=3)
+            over = shortfalls(ds, plan)
+            words = "; ".join(f"{f.output} in {f.cases} (estimates up to {f.largest:.1e}, tolerance "
+                              f"{f.tolerance:g}; variable {_estimate_variable(f.output)})" for f in over)
+            warn_shortfalls(f"{slow} of {n} cases have an error estimate above the tolerance: {words}; "
+                            f"first: {self.convergence}", over, stacklevel=3)
         return ds if self.store is None else self.store.finish(ds)

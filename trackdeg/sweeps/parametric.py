@@ -51,12 +51,13 @@ def speed_sweep(track: Track = NOMINAL_TRACK, wheel: Wheel = NOMINAL_WHEEL, spee
                 stiffness: bool = False) -> xr.Dataset:
     """Evaluate one track over a range of speeds (m/s).
 
-    Returns a Dataset with dimension ``speed`` and the VARIABLES (the dynamic
-    stiffness only with ``stiffness=True``), each with ``units`` and
-    ``long_name``, and their error estimates (``error_estimate`` of E_b/c_b,
-    ``error_estimate_<output>`` of the waveform outputs); the parameters, beam
-    and numerics are global attributes. A non-converged case warns once per
-    sweep with the first warning.
+    Returns a Dataset with dimension ``speed`` and the :data:`SWEEP_OUTPUTS`
+    (E_b/c_b and the ballast energy; the dynamic stiffness variations too with
+    ``stiffness=True``), each with ``units`` and ``long_name``, and their error
+    estimates (``error_estimate`` of E_b/c_b, ``error_estimate_<output>`` of the
+    waveform outputs); the parameters, beam and numerics are global attributes.
+    Other outputs (the contact-force range) come from :func:`trackdeg.sweep`.
+    A non-converged case warns once per sweep, naming each output over its tolerance.
     """
     speeds = DEFAULT_SPEEDS if speeds is None else speeds
     outputs = SWEEP_OUTPUTS + (STIFFNESS_OUTPUTS if stiffness else ())
