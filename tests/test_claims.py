@@ -304,12 +304,15 @@ def test_factor_table_in_engineering_units_explains_the_rail_factor():
     import trackdeg as td
 
     rows = tables.factor_table(td.design_factors())
-    kb = rows.loc["$k_b$"]
+    kb = rows.loc[r"$k_\mathrm{b}$"]
     assert (kb["lower"], kb["upper"], kb["unit"]) == ("30", "200", "MN/m")
     rail = rows.loc["rail profile"]
     assert rail["lower"] == "54E1 (paper)" and "u = 0" in rail["distribution"] and "u = 1" in rail["distribution"]
-    assert tables.short_label("ballast_stiffness") == "ballast stiffness $k_b$"
+    assert tables.short_label("ballast_stiffness") == r"ballast stiffness $k_\mathrm{b}$"
     assert tables.short_label("rail_profile") == "rail profile"
+    # table headers are plain text: the upright subscript and the backslashes go
+    assert [tables.short_symbol(p) for p in ("ballast_stiffness", "mass_per_length", "rail_profile")] == [
+        "k_b", "rho A", "rail profile"]
 
 
 def test_at_a_glance_keeps_whole_quotes_and_says_what_each_number_measures():
@@ -353,9 +356,9 @@ def test_table1_has_no_blank_cells_and_every_level_of_the_study():
 
     t = tables.table1()
     assert not (t == "").any().any()
-    assert t.loc["$k_p$", "lower"] == "30, 200" and t.loc["$k_p$", "upper"] == "1000"
+    assert t.loc[r"$k_\mathrm{p}$", "lower"] == "30, 200" and t.loc[r"$k_\mathrm{p}$", "upper"] == "1000"
     assert t.loc["$EI$", "lower"] == "4.25" and t.loc["$EI$", "upper"] == "6.11"
-    assert t.loc["$c_b$", "lower"] == tables.NOT_VARIED
+    assert t.loc[r"$c_\mathrm{b}$", "lower"] == tables.NOT_VARIED
     for name, (lo, _, hi) in td.TABLE1.items():
         row = t.loc[tables.SYMBOLS[name][0]]
         assert f"{tables.display(name, hi):.4g}" == row["upper"]
@@ -369,7 +372,7 @@ def test_level_effects_frame_has_one_row_per_parameter_and_speed_with_signed_val
                          coords={"parameter": ["ballast_stiffness"], "compare_speed": [100 / 3.6, 250 / 3.6],
                                  "compare_speed_kmh": ("compare_speed", [100.0, 250.0])})
     frame = tables.level_effects_frame(effects, {"e": "E"})
-    assert frame.to_dict("list") == {"parameter": ["$k_b$", "$k_b$"], "speed (km/h)": ["100", "250"],
+    assert frame.to_dict("list") == {"parameter": [r"$k_\mathrm{b}$"] * 2, "speed (km/h)": ["100", "250"],
                                      "E": ["+0.50", "-1.25"]}
 
 

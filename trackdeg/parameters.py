@@ -155,17 +155,17 @@ class Track:
     mass_per_length: float = field(default=54.4, metadata=field_info(
         "kg m-1", "rail mass per unit length", r"\rho A", (5.0, 300.0), display=(1.0, "kg/m")))
     shear_coefficient: float = field(default=0.34, metadata=field_info(
-        "1", "Timoshenko shear coefficient of the rail", r"\kappa", (0.01, 1.0)))
+        "1", "Timoshenko shear coefficient", r"\kappa", (0.01, 1.0)))
     youngs_modulus: float = field(default=210e9, metadata=field_info(
-        "Pa", "Young's modulus of the rail steel", "E", (1e10, 1e12), display=_GPA))
+        "Pa", "Young's modulus of rail steel", "E", (1e10, 1e12), display=_GPA))
     poisson_ratio: float = field(default=STEEL_POISSON_RATIO, metadata=field_info(
-        "1", "Poisson's ratio of the rail steel", r"\nu", (0.0, 0.5), zero_allowed=True))
+        "1", "Poisson's ratio of rail steel", r"\nu", (0.0, 0.5), zero_allowed=True))
     shear_modulus: float | None = field(default=None, metadata=field_info(
-        "Pa", "shear modulus of the rail steel", "G", (1e9, 1e12), display=_GPA))
+        "Pa", "shear modulus of rail steel", "G", (1e9, 1e12), display=_GPA))
     density: float = field(default=7850.0, metadata=field_info(
-        "kg m-3", "density of the rail steel", r"\rho", (1e3, 2e4)))
+        "kg m-3", "density of rail steel", r"\rho", (1e3, 2e4), display=(1.0, "kg/m³")))
     sleeper_mass: float = field(default=142.5, metadata=field_info(
-        "kg", "sleeper mass per rail", r"M_\mathrm{s}", (10.0, 2000.0), levels=(50.0, 142.5, 202.0)))
+        "kg", "sleeper mass per rail (half a sleeper)", r"M_\mathrm{s}", (10.0, 2000.0), levels=(50.0, 142.5, 202.0)))
     sleeper_spacing: float = field(default=0.6, metadata=field_info(
         "m", "sleeper spacing", r"l_\mathrm{s}", (0.2, 2.0), levels=(0.5, 0.6, 0.7)))
     pad_stiffness: float = field(default=1000e6, metadata=field_info(
@@ -175,10 +175,11 @@ class Track:
         "N s m-1", "railpad damping", r"c_\mathrm{p}", (1e2, 1e7), zero_allowed=True, display=_KNS,
         levels=(20e3, 30e3, 1970e3)))
     ballast_stiffness: float = field(default=50e6, metadata=field_info(
-        "N m-1", "ballast/subgrade stiffness", r"k_\mathrm{b}", (1e6, 1e10), display=_MN,
+        "N m-1", "ballast/subgrade stiffness per sleeper and rail", r"k_\mathrm{b}", (1e6, 1e10), display=_MN,
         levels=(30e6, 50e6, 200e6)))
     ballast_damping: float = field(default=55e3, metadata=field_info(
-        "N s m-1", "ballast/subgrade damping", r"c_\mathrm{b}", (1e2, 1e7), zero_allowed=True, display=_KNS))
+        "N s m-1", "ballast/subgrade damping per sleeper and rail", r"c_\mathrm{b}", (1e2, 1e7), zero_allowed=True,
+        display=_KNS))
     name: str = field(default="nominal", compare=False)
 
     def __post_init__(self):
@@ -262,7 +263,7 @@ class Wheel:
     wheel_mass: float = field(default=900.0, metadata=field_info(
         "kg", "unsprung wheel mass", r"m_\mathrm{w}", (50.0, 1e4), levels=(600.0, 900.0, 1200.0)))
     wheel_load: float = field(default=100e3, metadata=field_info(
-        "N", "static wheel load", "Q", (1e3, 1e6), display=(1e-3, "kN")))
+        "N", "static wheel load (half the axle load)", "Q", (1e3, 1e6), display=(1e-3, "kN")))
     contact_stiffness: float | None = field(default=None, metadata=field_info(
         "N m-1", "linearised Hertz contact stiffness", r"k_\mathrm{H}", (1e7, 1e11), display=_MN))
 

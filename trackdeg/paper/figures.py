@@ -11,6 +11,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib import patches
 
+from ..parameters import PARAMETERS
+
 LEVEL_STYLE = {"lower": dict(color="#1f77b4", ls="--"), "nominal": dict(color="k", ls="-"),
                "upper": dict(color="#d62728", ls="-.")}
 COLUMN_WIDTH = 7.0
@@ -141,6 +143,7 @@ def legend_below(ax, ncols=2):
 
 def draw_schematic(ax=None, sleepers=5):
     """Draw the model of Fig 1: rail on pads, sleepers, ballast; the moving wheel."""
+    sym = {name: info.symbol for name, info in PARAMETERS.items()}
     ax = ax or plt.gca()
     ax.set_aspect("equal")
     ax.axis("off")
@@ -153,18 +156,18 @@ def draw_schematic(ax=None, sleepers=5):
         _spring_damper(ax, xi, 0.45, 1.1)
         ax.plot([xi - 0.3, xi + 0.3], [0.45, 0.45], color="k", lw=1)
         ax.fill_between([xi - 0.3, xi + 0.3], 0.35, 0.45, color="0.8", hatch="///")
-    ax.text(x[-1] + 0.35, 1.65, r"pad $k_p, c_p$", va="center")
-    ax.text(x[-1] + 0.35, 1.25, r"sleeper $M_s$", va="center")
-    ax.text(x[-1] + 0.35, 0.75, r"ballast $k_b, c_b$", va="center")
+    ax.text(x[-1] + 0.35, 1.65, f"pad ${sym['pad_stiffness']}, {sym['pad_damping']}$", va="center")
+    ax.text(x[-1] + 0.35, 1.25, f"sleeper ${sym['sleeper_mass']}$", va="center")
+    ax.text(x[-1] + 0.35, 0.75, f"ballast ${sym['ballast_stiffness']}, {sym['ballast_damping']}$", va="center")
     xw = 1.5
     ax.add_patch(patches.Circle((xw, 2.95), 0.35, color="#555"))
-    ax.text(xw + 0.45, 3.05, r"wheel $m_w$, load $Q$", va="center")
+    ax.text(xw + 0.45, 3.05, f"wheel ${sym['wheel_mass']}$, load ${sym['wheel_load']}$", va="center")
     _spring(ax, xw, 2.02, 2.6)
-    ax.text(xw + 0.12, 2.3, r"$k_H$", va="center")
+    ax.text(xw + 0.12, 2.3, f"${sym['contact_stiffness']}$", va="center")
     ax.annotate("", xy=(xw + 1.2, 3.5), xytext=(xw, 3.5), arrowprops=dict(arrowstyle="->"))
     ax.text(xw + 0.6, 3.58, "$v$", ha="center")
     ax.annotate("", xy=(x[1], 0.15), xytext=(x[2], 0.15), arrowprops=dict(arrowstyle="<->"))
-    ax.text((x[1] + x[2]) / 2, 0.0, "$l_s$", ha="center", va="top")
+    ax.text((x[1] + x[2]) / 2, 0.0, f"${sym['sleeper_spacing']}$", ha="center", va="top")
     ax.set_xlim(-0.8, sleepers + 1.6)
     ax.set_ylim(-0.2, 3.8)
     return ax

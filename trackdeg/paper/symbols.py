@@ -1,12 +1,15 @@
 """The book's symbols: one table of symbol, meaning, display unit and where defined, the labels built
-from it, and the glossary. The display units and scales of the track and wheel parameters are those
-of their fields (:data:`trackdeg.PARAMETERS`).
+from it, and the glossary. The symbol, meaning (long name), display unit and scale of each track and
+wheel parameter are those of its field (:data:`trackdeg.PARAMETERS`); only where the paper defines it
+is written here.
 
 :data:`SYMBOLS` serves Table 1, Table 2, the glossary and the figures' labels;
 :data:`QUANTITIES` lists the derived quantities the glossary adds.
 """
 
 from __future__ import annotations
+
+import re
 
 from .. import parameters as pm
 from .formats import table_value
@@ -17,38 +20,45 @@ __all__ = ["NOT_VARIED", "QUANTITIES", "SHORT_NAMES", "SYMBOLS", "case_label", "
 NOT_VARIED = "–"
 """Table 1's lower and upper cells of a parameter the study does not vary."""
 
-_PARAMETER_SYMBOLS = {
-    # name: (symbol, meaning, where defined[, display unit, where the page writes it otherwise than the field])
-    "bending_stiffness": (r"$EI$", "rail bending stiffness", "eq (3)"),
-    "mass_per_length": (r"$\rho A$", "rail mass per unit length", "eq (2)"),
-    "shear_coefficient": (r"$\kappa$", "Timoshenko shear coefficient", "eqs (2)–(3)", "–"),
-    "youngs_modulus": (r"$E$", "Young's modulus of rail steel", r"Sec 3 ($G = E/2(1 + \nu)$)"),
-    "poisson_ratio": (r"$\nu$", "Poisson's ratio of rail steel", r"Sec 3 ($G = E/2(1 + \nu)$)", "–"),
-    "shear_modulus": (r"$G$", r"shear modulus of rail steel, $E/2(1 + \nu)$", "eqs (2)–(3)"),
-    "density": (r"$\rho$", "density of rail steel", r"eq (3) ($\rho I$)", "kg/m³"),
-    "pad_stiffness": (r"$k_p$", "railpad stiffness", "eq (5)"),
-    "pad_damping": (r"$c_p$", "railpad damping", "eq (5)"),
-    "sleeper_mass": (r"$M_s$", "sleeper mass per rail (half a sleeper)", "eq (6)"),
-    "sleeper_spacing": (r"$l_s$", "sleeper spacing", "eq (7)"),
-    "ballast_stiffness": (r"$k_b$", "ballast/subgrade stiffness per sleeper and rail", "eq (6)"),
-    "ballast_damping": (r"$c_b$", "ballast/subgrade damping per sleeper and rail", "eq (6)"),
-    "wheel_mass": (r"$m_w$", "unsprung wheel mass", "eq (1)"),
-    "wheel_load": (r"$Q$", "static wheel load (half the axle load)", r"eq (1) ($m_\mathrm{tot}g$)"),
-    "contact_stiffness": (r"$k_H$", r"linearised Hertz contact stiffness, $\sqrt[3]{3\times10^{22}\,Q}$ ($Q$ in N)",
-                          "eq (4); Sec 3"),
+_WHERE_DEFINED = {
+    "bending_stiffness": "eq (3)",
+    "mass_per_length": "eq (2)",
+    "shear_coefficient": "eqs (2)–(3)",
+    "youngs_modulus": r"Sec 3 ($G = E/2(1 + \nu)$)",
+    "poisson_ratio": r"Sec 3 ($G = E/2(1 + \nu)$)",
+    "shear_modulus": "eqs (2)–(3)",
+    "density": r"eq (3) ($\rho I$)",
+    "pad_stiffness": "eq (5)",
+    "pad_damping": "eq (5)",
+    "sleeper_mass": "eq (6)",
+    "sleeper_spacing": "eq (7)",
+    "ballast_stiffness": "eq (6)",
+    "ballast_damping": "eq (6)",
+    "wheel_mass": "eq (1)",
+    "wheel_load": r"eq (1) ($m_\mathrm{tot}g$)",
+    "contact_stiffness": "eq (4); Sec 3",
 }
-"""The page's symbol, meaning and reference of each Track/Wheel field; its display scale (and unit,
-unless given) are the field's own (:class:`trackdeg.ParameterInfo`)."""
+"""Where the paper defines each Track/Wheel field (the glossary's last column), in the glossary's order."""
+
+_MEANING_ADDED = {
+    # the page gives the formula the default follows; LaTeX, so not part of the NetCDF long_name
+    "shear_modulus": r", $E/2(1 + \nu)$",
+    "contact_stiffness": r", $\sqrt[3]{3\times10^{22}\,Q}$ ($Q$ in N)",
+}
+"""What the page's meaning of a parameter adds to its field's long name."""
 
 
-def _parameter_row(name: str, symbol: str, meaning: str, where: str, unit: str | None = None) -> tuple:
+def _parameter_row(name: str) -> tuple:
+    """Symbol, meaning, display unit, display scale and where defined, from the field (ParameterInfo)."""
     info = pm.PARAMETERS[name]
-    return symbol, meaning, unit or info.display_units, info.display_scale, where
+    unit = "–" if info.units == "1" else info.display_units  # the book writes a dimensionless unit "–"
+    return (f"${info.symbol}$", info.long_name + _MEANING_ADDED.get(name, ""), unit, info.display_scale,
+            _WHERE_DEFINED[name])
 
 
 SYMBOLS = {
     # name: (symbol, meaning, display unit, display scale (display = SI * scale), where defined)
-    **{name: _parameter_row(name, *row) for name, row in _PARAMETER_SYMBOLS.items()},
+    **{name: _parameter_row(name) for name in _WHERE_DEFINED},
     "speed": (r"$v$", "train speed", "km/h", 3.6, "eqs (1)–(2)"),
     "rail_profile": ("rail profile", "rail section (EI, ρA)", "", 1.0, "Table 1"),
 }
@@ -65,7 +75,7 @@ QUANTITIES = (
     (r"$\omega$, $f$", "angular frequency, frequency", "rad/s, Hz", "Sec 2.1"),
     (r"$N_t$", "contact-force harmonics kept on each side ($2N_t + 1$ Fourier terms)", "–", "eq (9)"),
     (r"$E_{\mathrm{diss},0}$", "energy dissipated in the ballast under one sleeper per passage", "J", "eq (42)"),
-    (r"$E_{\mathrm{diss},0}/c_b$",
+    (r"$E_{\mathrm{diss},0}/c_\mathrm{b}$",
      "dissipation per unit ballast damping, the degradation indicator (the chapters' $E_b/c_b$)", "m²/s", "eq (43)"),
     (r"$f_1$", "first wheel/track resonance frequency", "Hz", "App A"),
     (r"$k_{\mathrm{st}}$", r"static track stiffness $F_0/w_b(x_F)$ ($k_{\mathrm{st,min}}$: at midspan)", "MN/m",
@@ -81,7 +91,7 @@ QUANTITIES = (
 
 
 def label(name: str, unit: bool = True) -> str:
-    """Axis label of a parameter: "ballast/subgrade stiffness $k_b$ (MN/m)"."""
+    r"""Axis label of a parameter: "ballast/subgrade stiffness per sleeper and rail $k_\mathrm{b}$ (MN/m)"."""
     sym, meaning, disp, _, _ = SYMBOLS[name]
     text = f"{meaning.split(',')[0]} {sym}" if sym.startswith("$") else meaning
     return f"{text} ({disp})" if unit and disp not in ("", "–") else text
@@ -94,7 +104,7 @@ SHORT_NAMES = {"ballast_stiffness": "ballast stiffness", "ballast_damping": "bal
 
 
 def short_label(name: str) -> str:
-    """Legend label of a design parameter: "ballast stiffness $k_b$", "rail profile"."""
+    r"""Legend label of a design parameter: "ballast stiffness $k_\mathrm{b}$", "rail profile"."""
     sym = SYMBOLS[name][0] if name in SYMBOLS else ""
     text = SHORT_NAMES.get(name, name.replace("_", " "))
     return f"{text} {sym}" if sym.startswith("$") else text
@@ -106,13 +116,13 @@ def display(name: str, value: float) -> float:
 
 
 def short_symbol(name: str) -> str:
-    """Plain-text symbol of a parameter for table headers: "k_b", "rail profile"."""
+    """Plain-text symbol of a parameter for table headers: "k_b", "rho A", "rail profile"."""
     sym = SYMBOLS[name][0] if name in SYMBOLS else name
-    return sym.strip("$").replace("\\", "")
+    return re.sub(r"\\mathrm\{(.*?)\}", r"\1", sym.strip("$")).replace("\\", "")
 
 
 def case_label(parameter: str, level: str) -> str:
-    """A one-at-a-time variant for a table row: "$k_b$ lower", "rail profile upper"."""
+    r"""A one-at-a-time variant for a table row: "$k_\mathrm{b}$ lower", "rail profile upper"."""
     return f"{SYMBOLS[parameter][0] if parameter in SYMBOLS else parameter} {level}"
 
 
