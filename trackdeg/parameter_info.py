@@ -13,6 +13,7 @@ import contextlib
 import contextvars
 import math
 import numbers
+import re
 from collections.abc import Iterator
 from dataclasses import dataclass
 
@@ -61,6 +62,11 @@ class ParameterInfo:
         """NetCDF attributes ``units`` and ``long_name`` of a variable holding this parameter."""
         return {"units": self.units, "long_name": self.long_name}
 
+    @property
+    def plain_symbol(self) -> str:
+        """The symbol as plain text, for NetCDF long names and table headers: ``"k_p"``, ``"rho A"``."""
+        return plain_symbol(self.symbol)
+
     def label(self) -> str:
         """Axis label: the symbol and the display unit, ``"$k_\\mathrm{p}$ (MN/m)"``."""
         return f"${self.symbol}$ ({self.display_units or self.units})"
@@ -95,6 +101,11 @@ class ParameterInfo:
             raise ValueError(f"{name} = {value!r} is implausible for a value in {self.units} (SI): "
                              f"plausible {self.range_text()}{_slip_hint(self, x)}")
         return x
+
+
+def plain_symbol(latex: str) -> str:
+    r"""A LaTeX symbol as plain text: ``$k_\mathrm{p}$`` -> ``k_p``, ``\rho A`` -> ``rho A``."""
+    return re.sub(r"\\mathrm\{(.*?)\}", r"\1", latex.strip("$")).replace("\\", "")
 
 
 def field_info(units: str, long_name: str, symbol: str, plausible: tuple[float, float], *,

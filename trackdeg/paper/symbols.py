@@ -9,9 +9,8 @@ is written here.
 
 from __future__ import annotations
 
-import re
-
 from .. import parameters as pm
+from ..parameter_info import plain_symbol
 from .formats import table_value
 
 __all__ = ["NOT_VARIED", "QUANTITIES", "SHORT_NAMES", "SYMBOLS", "case_label", "display", "glossary", "label",
@@ -117,8 +116,7 @@ def display(name: str, value: float) -> float:
 
 def short_symbol(name: str) -> str:
     """Plain-text symbol of a parameter for table headers: "k_b", "rho A", "rail profile"."""
-    sym = SYMBOLS[name][0] if name in SYMBOLS else name
-    return re.sub(r"\\mathrm\{(.*?)\}", r"\1", sym.strip("$")).replace("\\", "")
+    return plain_symbol(SYMBOLS[name][0] if name in SYMBOLS else name)
 
 
 def case_label(parameter: str, level: str) -> str:

@@ -8,27 +8,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..parameters import UNITS
+from ..parameters import PARAMETERS, UNITS
 
-LONG_NAMES = {
-    "speed": "train speed",
-    "speed_kmh": "train speed",
-    "bending_stiffness": "rail bending stiffness EI",
-    "mass_per_length": "rail mass per unit length rho A",
-    "shear_coefficient": "Timoshenko shear coefficient kappa",
-    "youngs_modulus": "Young's modulus of the rail steel",
-    "shear_modulus": "shear modulus of the rail steel",
-    "density": "density of the rail steel",
-    "pad_stiffness": "railpad stiffness k_p",
-    "pad_damping": "railpad damping c_p",
-    "sleeper_mass": "sleeper mass per rail M_s",
-    "sleeper_spacing": "sleeper spacing l_s",
-    "ballast_stiffness": "ballast/subgrade stiffness k_b",
-    "ballast_damping": "ballast/subgrade damping c_b",
-    "wheel_mass": "unsprung wheel mass m_w",
-    "wheel_load": "static wheel load Q",
-    "contact_stiffness": "linearised Hertz contact stiffness k_H",
-}
+LONG_NAMES = {"speed": "train speed", "speed_kmh": "train speed",
+              **{name: f"{info.long_name} {info.plain_symbol}" for name, info in PARAMETERS.items()}}
 """Descriptive ``long_name`` of every parameter a sweep can vary."""
 
 SPEED_UNITS = {"speed": ("m s-1", 1.0), "speed_kmh": ("km h-1", 1 / 3.6)}
