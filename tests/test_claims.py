@@ -312,15 +312,88 @@ def test_factor_table_in_engineering_units_explains_the_rail_factor():
     assert tables.short_label("rail_profile") == "rail profile"
 
 
-def test_at_a_glance_keeps_whole_quotes_and_says_what_each_number_measures():
-    values = {"fifteen_terms": 5e-5, "pinned_pinned": 880.0}
-    frame = claims.at_a_glance(claims.table(values, claims=[claims.BY_KEY["fifteen_terms"],
-                                                            claims.BY_KEY["pinned_pinned"]]))
-    assert list(frame["claim"]) == [claims.BY_KEY["fifteen_terms"].quote, claims.BY_KEY["pinned_pinned"].quote]
-    assert list(frame["ours (what it measures)"]) == [f"0.00 ({claims.BY_KEY['fifteen_terms'].how})",
-                                                      f"880.00 ({claims.BY_KEY['pinned_pinned'].how})"]
-    assert list(frame["verdict"]) == ["agrees", "agrees"]
-    assert claims.at_a_glance(claims.table(values), width=10)["claim"].str.len().max() <= 12
+def _verdicts(page_rows):
+    return {page: claims.group(rows) for page, rows in page_rows.items()}
+
+
+def test_gather_keeps_every_chapters_verdicts_and_links_each_to_its_section():
+    pp = claims.BY_KEY["pinned_pinned"]
+    model = [claims.record("fifteen_terms", 1.2e-4, "1.2e-4 with 15 terms", "convergence"),  # above 1e-4
+             claims.record(pp, 880.0, "880 Hz", "receptance")]
+    stiffness = [claims.record("high_speed_independent", 2.0, "ratio 2.0 at 250 km/h", "checking")]
+    sensitivity = [claims.record(claims.Claim("neg", "Sec 4", "no <significant> influence", "negligible",
+                                              "below", 0.05), 0.04, f"S_T = 0.04 ± 0.02 for {name}", "sobol",
+                                 key=f"neg_{name}", uncertainty=0.02) for name in ("m_w", "c_p")]
+    frame = claims.gather(_verdicts({"model": model, "stiffness": stiffness, "sensitivity": sensitivity}),
+                          {"model": "The model", "sensitivity": "Beyond the paper"})
+    assert list(frame["verdict"]) == ["differs", "agrees", "differs", "inconclusive", "inconclusive"]
+    assert list(frame["chapter"])[:2] == ['<a href="model.html#convergence">The model</a>',
+                                         '<a href="model.html#receptance">The model</a>']
+    assert frame["chapter"][2] == '<a href="stiffness.html#checking">stiffness</a>'  # no title: the page name
+    assert frame["ours (what it measures)"][1] == f"880 Hz ({pp.how})"
+    assert frame["claim"][3] == "no &lt;significant&gt; influence"  # escaped: the table is rendered as HTML
+    assert claims.gather(_verdicts({"model": model}), width=10)["claim"].str.len().max() <= 12
+
+
+def test_gather_merges_only_rows_that_show_the_same_value_and_verdict():
+    same = claims.record("main_peak", 155.2, "155.2 km/h", "peaks")
+    other = claims.record("main_peak", 170.0, "170.0 km/h", "claims")
+    frame = claims.gather(_verdicts({"energy": [same], "parametric": [same], "notes": [other]}))
+    assert list(frame["verdict"]) == ["agrees", "differs"]
+    assert frame["chapter"][0] == ('<a href="energy.html#peaks">energy</a>, '
+                                   '<a href="parametric.html#peaks">parametric</a>')
+    assert frame["chapter"][1] == '<a href="notes.html#claims">notes</a>'
+
+
+def test_group_refuses_rows_that_cannot_be_shown():
+    row = claims.record("main_peak", 155.2, "155.2 km/h", "peaks")
+    with pytest.raises(ValueError, match="distinct keys"):
+        claims.group([row, row])
+    with pytest.raises(ValueError, match="distinct keys"):
+        claims.group([])
+    with pytest.raises(ValueError, match="'main_peak'.*a value and a section"):
+        claims.group([{**row, "ours": ""}])
+    with pytest.raises(ValueError, match="'main_peak'"):
+        claims.group([{**row, "verdict": "maybe"}])
+
+
+def test_group_of_the_claims_table_survives_a_results_file(tmp_path):
+    import trackdeg as td
+    from trackdeg.io import add_groups, load_results, load_tree, save_results
+
+    table = claims.table({"fifteen_terms": 5e-5, "pinned_pinned": 1000.0})
+    ds = claims.group(table, section="the-claims-one-by-one")
+    path = save_results({"sweep": ds.drop_vars(list(ds.data_vars)).assign(e=((), 1.0, {"units": "m2 s-1",
+                         "long_name": "E"}))}, tmp_path / "x.nc", track=td.NOMINAL_TRACK,
+                        wheel=td.NOMINAL_WHEEL, numerics=td.DEFAULT_NUMERICS)
+    before = load_tree(path)
+    add_groups(path, {"claims": ds})
+    back = load_results(path, "claims")
+    assert list(back.claim.values) == ["fifteen_terms", "pinned_pinned"]
+    assert list(back.verdict.values) == ["agrees", "differs"]  # 1000 Hz is above 900 Hz + 10 %
+    assert set(back.section.values) == {"the-claims-one-by-one"}
+    assert back.attrs["pad_stiffness"] == td.NOMINAL_TRACK.pad_stiffness  # the run the root records
+    after = load_tree(path)
+    assert float(after["sweep"].to_dataset().e) == 1.0 and set(after.children) == {"sweep", "claims"}
+    assert after.attrs["history"].startswith(before.attrs["history"]) and "claims added" in after.attrs["history"]
+    with pytest.raises(ValueError, match="root"):
+        add_groups(path, {"/": ds})
+    with pytest.raises(ValueError, match="long_name"):
+        add_groups(path, {"bad": ds.assign(x=("claim", [1, 2]))})
+    with pytest.raises(FileNotFoundError, match="save_results first"):
+        add_groups(tmp_path / "none.nc", {"claims": ds})
+
+
+def test_the_numbers_behind_a_yes_are_shown():
+    values = {"euler_gap_grows": False, "euler_gap": [0.121e-4, 0.089e-4, 0.152e-4, 0.198e-4],
+              "ballast_first": 58 / 59, "ballast_first_speeds": (58, 59), "monotonic_trends": True,
+              "trend_speeds": {"pad_stiffness": (59, 59), "sleeper_spacing": (59, 59), "rail_profile": (59, 59)}}
+    ours = claims.table(values)["ours"]
+    assert ours["euler_gap_grows"] == "no: 0.121 → 0.089 → 0.152 → 0.198 ×10⁻⁴ m²/s"
+    assert ours["ballast_first"] == "k_b first at 58 of 59 speeds"
+    assert ours["monotonic_trends"] == "E rises with k_p and l_s and falls with the rail's EI at all 59 speeds"
+    values["trend_speeds"]["sleeper_spacing"] = (50, 59)
+    assert "E rises with l_s at 50 of 59 speeds" in claims.table(values)["ours"]["monotonic_trends"]
 
 
 def test_fifteen_terms_is_judged_by_the_solvers_tolerance():

@@ -33,7 +33,7 @@ import xarray as xr
 from .files import atomic_write, check_writable
 from .provenance import VersionInfo, version_info
 
-__all__ = ["save_results", "load_results", "load_tree", "atomic_write", "check_writable",
+__all__ = ["save_results", "add_groups", "load_results", "load_tree", "atomic_write", "check_writable",
            "reuse_results", "run_attributes", "version_info", "VersionInfo", "COMPLEX_DIM", "COMPLEX_CONVENTION",
            "CONVENTIONS", "REFERENCES"]
 
@@ -264,6 +264,60 @@ def save_results(results, path: str | os.PathLike, parameters: Mapping | None = 
             tree.to_netcdf(tmp, engine="netcdf4", format="NETCDF4")
 
     return atomic_write(path, write)
+
+
+def add_groups(path: str | os.PathLike, groups: Mapping[str, xr.Dataset]) -> Path:
+    """Add groups to a file written by :func:`save_results`, atomically.
+
+    For what a chapter computes after its save call (e.g. the verdicts on the
+    paper's claims). The file's other groups are kept as they are; each new
+    group records the run the root records (track, wheel, numerics, beam),
+    and the root's ``history`` says which groups were added.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        An existing results file.
+    groups : mapping of str to xarray.Dataset
+        Group name (not the root) -> Dataset; every variable and coordinate
+        must carry ``units`` and ``long_name``. A group of that name is replaced.
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+
+    Raises
+    ------
+    ValueError
+        If a group is the root or lacks metadata (nothing is written).
+    FileNotFoundError
+        If ``path`` does not exist.
+    """
+    if not Path(path).is_file():
+        raise FileNotFoundError(f"no results file {path}: write it with save_results first")
+    added = {}
+    for name, ds in groups.items():
+        key = "/" + str(name).strip("/")
+        if key == "/":
+            raise ValueError("add_groups adds groups; the root is written by save_results")
+        _check_metadata(ds, key)
+        added[key] = ds
+    with xr.open_datatree(path, engine="netcdf4") as handle:
+        stored = {node.path: node.to_dataset(inherit=False).load() for node in handle.subtree}
+    from .parameters import TRACK_PARAMETERS, WHEEL_PARAMETERS
+
+    solved = {*TRACK_PARAMETERS, *WHEEL_PARAMETERS, "track_name", "beam"}
+    run = {k: v for k, v in stored["/"].attrs.items() if k in solved or k.startswith("numerics_")}
+    for key, ds in added.items():
+        out = _encode_complex(ds)
+        out.attrs = {k: _attr_value(v) for k, v in {**run, **out.attrs}.items()}
+        stored[key] = out
+    info, now = version_info(), _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
+    line = f"{now} group(s) {', '.join(k.strip('/') for k in added)} added by trackdeg {info.version}"
+    stored["/"].attrs["history"] = "\n".join(filter(None, [stored["/"].attrs.get("history"), line]))
+    tree = xr.DataTree.from_dict(stored)
+    return atomic_write(path, lambda tmp: tree.to_netcdf(tmp, engine="netcdf4", format="NETCDF4"))
 
 
 def load_results(path: str | os.PathLike, group: str | None = None) -> xr.Dataset:

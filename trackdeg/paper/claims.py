@@ -222,6 +222,9 @@ CLAIMS = (
     Claim("small_ranked", "Sec 3.3", "as well as the either negligible or non-unique effects of railpad damping, "
           "sleeper mass and unsprung mass", "negligible", "below", 0.1,
           how="largest |(upper − lower) / nominal| of Δk_dyn,1 for c_p, M_s, m_w"),
+    Claim("sobol_kb_first", "Sec 3.2, Sec 4", "apart from the operational train speed, the "
+          "ballast/substructure stiffness is the most significant parameter", "most significant", "holds",
+          how="k_b has the largest total Sobol index S_T at every speed of the sensitivity chapter"),
     Claim("main_peak", "Sec 3.2", "for the ballast stiffness of 200 MN/m, a main peak appears around "
           "155 km/h", "155 km/h", "within", 155.0, rel_tol=0.05,
           how="highest local maximum of the k_b upper curve, parabola-refined"),
@@ -283,8 +286,12 @@ def evaluate(oat, timoshenko, euler, grid, *, conventional_kmh=(80.0, 140.0),
         v[f"negligible_{name}"] = float(rel.sel(parameter=name).max())
     v["considerable"] = float(rel.sel(parameter=["pad_stiffness", "sleeper_spacing", "rail_profile"]).min())
     rank = ms.ranking(delta)
-    v["ballast_first"] = float((rank.sel(parameter="ballast_stiffness") == 1).mean())
+    first = rank.sel(parameter="ballast_stiffness") == 1
+    v["ballast_first"] = float(first.mean())
+    v["ballast_first_speeds"] = (int(first.sum()), int(first.size))
     signs = {p: ms.trend(moving, p) for p in ("pad_stiffness", "sleeper_spacing", "rail_profile")}
+    v["trend_speeds"] = {p: (int((s == (-1 if p == "rail_profile" else 1)).sum()), int(s.size))
+                         for p, s in signs.items()}
     v["monotonic_trends"] = bool((signs["pad_stiffness"] > 0).all() and (signs["sleeper_spacing"] > 0).all()
                                  and (signs["rail_profile"] < 0).all())
     growth = at(delta, 250.0) / at(delta, 80.0)
@@ -304,7 +311,31 @@ def evaluate(oat, timoshenko, euler, grid, *, conventional_kmh=(80.0, 140.0),
     return v
 
 
-def _shown(value, key) -> str:
+def sequence(values, fmt: str = "{:.3f}") -> str:
+    """Values in order joined by arrows: "0.040 → 0.089 → 0.152"."""
+    return " → ".join(fmt.format(float(x)) for x in np.atleast_1d(values))
+
+
+def _of(count_total, what: str) -> str:
+    n, total = count_total
+    return f"{what} at all {total} speeds" if n == total else f"{what} at {n} of {total} speeds"
+
+
+def _shown(value, key, values=None) -> str:
+    """The recomputed value as the tables print it, with the numbers behind a yes or no."""
+    values = values or {}
+    if key == "ballast_first" and "ballast_first_speeds" in values:
+        return _of(values["ballast_first_speeds"], "k_b first")
+    if key == "monotonic_trends" and "trend_speeds" in values:
+        words = {"pad_stiffness": "E rises with k_p", "sleeper_spacing": "E rises with l_s",
+                 "rail_profile": "E falls with the rail's EI"}
+        counts = values["trend_speeds"]
+        if len(set(counts.values())) == 1:
+            return _of(next(iter(counts.values())), "E rises with k_p and l_s and falls with the rail's EI")
+        return "; ".join(_of(c, words[p]) for p, c in counts.items())
+    if key == "euler_gap_grows" and "euler_gap" in values:
+        return (f"{'yes' if value else 'no'}: {sequence(1e4 * np.asarray(values['euler_gap']))} "
+                "×10⁻⁴ m²/s")
     if isinstance(value, (bool, np.bool_)):
         return "yes" if value else "no"
     x = np.atleast_1d(np.asarray(value, float))
@@ -346,38 +377,133 @@ def table(values: dict, rel_tol: float = 0.1, claims=CLAIMS):
         low = values["negligible"] if c.test in ("below", "at_least") and c.low is None else c.low
         claim = Claim(**{**c.__dict__, "low": low})
         rows.append({"key": c.key, "where": c.where, "paper's words": c.quote, "paper": c.paper,
-                     "ours": _shown(values[c.key], c.key), "verdict": assess(claim, value, rel_tol),
+                     "ours": _shown(values[c.key], c.key, values), "verdict": assess(claim, value, rel_tol),
                      "how it is recomputed": c.how})
     return pd.DataFrame(rows).set_index("key")
 
 
-def at_a_glance(table, chapter: str = "parametric.html#the-claims-one-by-one", width: int | None = None):
-    """The claims table for the first page: claim, where, paper, ours with what it measures, verdict, link.
+FIELDS = {"where": "section of the paper", "quote": "the paper's words", "paper": "the paper's value",
+          "ours": "the value this book recomputes, with what it measures", "verdict": "verdict of claims.assess",
+          "how": "how the book recomputes it", "section": "anchor of the chapter's section that shows it"}
+"""The fields of a recorded verdict (:func:`record`, :func:`group`), each a variable of the group."""
+
+
+def record(claim, value, ours: str, section: str, *, key: str | None = None, rel_tol: float = 0.1,
+           uncertainty=None) -> dict:
+    """One verdict as a chapter computes it, for its results file.
 
     Parameters
     ----------
-    table : pandas.DataFrame
-        Output of :func:`table`.
-    chapter : str
-        Link target of every row (relative to the first page).
+    claim : Claim or str
+        The claim, or its key in :data:`BY_KEY`.
+    value, rel_tol, uncertainty
+        As for :func:`assess`, which gives the verdict.
+    ours : str
+        The recomputed value as the chapter shows it, with its unit or what
+        it counts (e.g. "k_b first at all 59 speeds"); not empty.
+    section : str
+        Anchor of the chapter's section that shows it.
+    key : str, optional
+        Key of the row (default the claim's; e.g. a claim judged at several speeds).
+
+    Returns
+    -------
+    dict
+        ``key`` and the :data:`FIELDS`.
+    """
+    claim = BY_KEY[claim] if isinstance(claim, str) else claim
+    return {"key": key or claim.key, "where": claim.where, "quote": claim.quote, "paper": claim.paper,
+            "ours": ours, "verdict": assess(claim, value, rel_tol, uncertainty), "how": claim.how,
+            "section": section}
+
+
+def group(rows, section: str | None = None):
+    """The verdicts of one chapter as a results group (dimension ``claim``).
+
+    Parameters
+    ----------
+    rows : sequence of dict or pandas.DataFrame
+        :func:`record` rows, or the output of :func:`table` (index the key).
+    section : str, optional
+        Anchor for rows that give none (a :func:`table`).
+
+    Returns
+    -------
+    xarray.Dataset
+        One string variable per field of :data:`FIELDS`.
+
+    Raises
+    ------
+    ValueError
+        If there is no row, a key repeats, a verdict is not one of the three
+        words, or a row has no value or section.
+    """
+    import xarray as xr
+
+    if hasattr(rows, "to_dict"):
+        frame = rows.rename(columns={"paper's words": "quote", "how it is recomputed": "how"})
+        rows = [{"key": k, **r} for k, r in frame.to_dict("index").items()]
+    rows = [{"section": section, **r} if r.get("section") is None else r for r in rows]
+    keys = [str(r["key"]) for r in rows]
+    if not rows or len(set(keys)) < len(keys):
+        raise ValueError(f"rows: expected verdicts with distinct keys; got {keys}")
+    for r in rows:
+        if r["verdict"] not in (AGREES, DIFFERS, INCONCLUSIVE) or not r["ours"] or not r["section"]:
+            raise ValueError(f"claim {r['key']!r}: needs a verdict of {AGREES}/{DIFFERS}/{INCONCLUSIVE}, "
+                             f"a value and a section; got {r['verdict']!r}, {r['ours']!r}, {r['section']!r}")
+    data = {f: ("claim", np.array([str(r.get(f) or "") for r in rows], dtype=object),
+                {"units": "1", "long_name": long}) for f, long in FIELDS.items()}
+    coords = {"claim": ("claim", np.array(keys, dtype=object), {"units": "1", "long_name": "claim key"})}
+    return xr.Dataset(data, coords=coords)
+
+
+def gather(groups, titles=None, width: int | None = None):
+    """The claims table of the first page: every chapter's verdicts, with a link to its section.
+
+    Rows of the same claim with the same value and verdict in several chapters
+    are one row linking each chapter; otherwise each chapter's row is kept.
+
+    Parameters
+    ----------
+    groups : mapping of str to xarray.Dataset
+        Chapter page name (e.g. "model") -> its :func:`group`, in reading order.
+    titles : mapping of str to str, optional
+        Chapter page name -> the link's text (default the page name).
     width : int, optional
         Longest quote shown, characters (None: the whole quote).
 
     Returns
     -------
     pandas.DataFrame
-        "ours (what it measures)" is the recomputed value followed by how it
-        is recomputed (the claim's ``how``), so that no number stands bare.
+        Columns claim, where, paper, "ours (what it measures)", verdict and
+        chapter (HTML links); text is HTML-escaped (render with ``escape=False``).
     """
+    import html
+
     import pandas as pd
 
     def short(text):
         return text if width is None or len(text) <= width else text[:width].rsplit(" ", 1)[0] + " …"
 
-    ours = [f"{value} ({how})" if how else value for value, how in zip(table["ours"], table["how it is recomputed"])]
-    return pd.DataFrame({"claim": [short(q) for q in table["paper's words"]], "where": table["where"],
-                         "paper": table["paper"], "ours (what it measures)": ours, "verdict": table["verdict"],
-                         "chapter": f'<a href="{chapter}">parametric study</a>'}).reset_index(drop=True)
+    def escape(text):
+        return html.escape(text, quote=False)
+
+    rows: dict = {}
+    for page, ds in groups.items():
+        link_text = escape((titles or {}).get(page, page))
+        for i in range(ds.sizes["claim"]):
+            r = {f: str(ds[f].values[i]) for f in FIELDS}
+            link = f'<a href="{page}.html#{r["section"]}">{link_text}</a>'
+            same = (str(ds.claim.values[i]), r["ours"], r["verdict"])
+            if same in rows:
+                rows[same]["chapter"] += f", {link}"
+                continue
+            ours = f"{r['ours']} ({r['how']})" if r["how"] else r["ours"]
+            rows[same] = {"claim": escape(short(r["quote"])), "where": escape(r["where"]),
+                          "paper": escape(r["paper"]), "ours (what it measures)": escape(ours),
+                          "verdict": r["verdict"], "chapter": link}
+    return pd.DataFrame(list(rows.values()),
+                        columns=["claim", "where", "paper", "ours (what it measures)", "verdict", "chapter"])
 
 
 TRENDS = {
