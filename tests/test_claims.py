@@ -333,6 +333,7 @@ def test_gather_keeps_every_chapters_verdicts_and_links_each_to_its_section():
     assert frame["ours (what it measures)"][1] == f"880 Hz ({pp.how})"
     assert frame["claim"][3] == "no &lt;significant&gt; influence"  # escaped: the table is rendered as HTML
     assert claims.gather(_verdicts({"model": model}), width=10)["claim"].str.len().max() <= 12
+    assert claims.glance_summary(frame) == "5 claims from 3 chapters: 1 agree, 2 differ, 2 inconclusive"
 
 
 def test_gather_merges_only_rows_that_show_the_same_value_and_verdict():
@@ -343,6 +344,27 @@ def test_gather_merges_only_rows_that_show_the_same_value_and_verdict():
     assert frame["chapter"][0] == ('<a href="energy.html#peaks">energy</a>, '
                                    '<a href="parametric.html#peaks">parametric</a>')
     assert frame["chapter"][1] == '<a href="notes.html#claims">notes</a>'
+
+
+def test_trend_records_give_the_tables_verdicts_with_their_numbers():
+    factors = {"ballast_stiffness": (10.0, 5.0, 1.0), "pad_stiffness": (1.0, 2.0, 4.0),  # Δ_kp = 0.3 Δ_kb
+               "sleeper_spacing": (2.0, 1.5, 1.0),  # E falls with l_s: the paper's trend fails
+               "rail_profile": (3.0, 2.0, 1.0), "wheel_mass": (1.0, 1.2, 1.5),  # Δ_mw = 0.056 Δ_kb
+               "sleeper_mass": (1.0, 2.0, 3.0), "pad_damping": (1.0, 1.0, 1.0)}  # Δ_Ms = 0.22 Δ_kb
+    oat = _oat(factors)
+    trends = claims.trend_table(oat)
+    rows = {r["key"]: r for r in claims.trend_records(trends, oat, "trends")}
+    assert list(rows) == [f"trend_{p}" for p in claims.TRENDS]
+    assert [r["verdict"] for r in rows.values()] == list(trends["verdict"])
+    n = SPEEDS_KMH.size - (SPEEDS_KMH[0] == 0)
+    assert rows["trend_pad_stiffness"]["ours"] == f"E rises with k_p at all {n} speeds; Δ/Δ_kb up to 0.33"
+    assert rows["trend_pad_stiffness"]["verdict"] == "agrees"
+    assert rows["trend_sleeper_spacing"]["ours"].startswith("E rises with l_s at 0 of")
+    assert rows["trend_sleeper_spacing"]["verdict"] == "differs"
+    assert rows["trend_rail_profile"]["paper"] == "E falls with the rail's EI"
+    assert rows["trend_wheel_mass"]["ours"].startswith("Δ/Δ_kb up to 0.06 ")
+    assert rows["trend_wheel_mass"]["verdict"] == "agrees" and rows["trend_sleeper_mass"]["verdict"] == "differs"
+    claims.group(list(rows.values()))  # a valid group
 
 
 def test_group_refuses_rows_that_cannot_be_shown():

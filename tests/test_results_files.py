@@ -59,3 +59,11 @@ def test_the_check_catches_a_group_without_its_track(tmp_path):
 
 def test_the_parametric_chapter_runs_after_the_energy_chapter_whose_sweeps_it_reads(driver):
     assert "$(STAGE)/book/parametric.ipynb: $(STAGE)/book/energy.ipynb" in driver.rules().splitlines()
+
+
+def test_the_chapter_that_gathers_the_claims_runs_after_every_chapter_that_records_them(driver):
+    """The first page's claims table is glued by the notes chapter from the other chapters' ``claims`` groups."""
+    recording = [c.name for c in driver.read_toc() if "claims.group(" in c.path.read_text(encoding="utf-8")]
+    assert {"model", "energy", "stiffness", "parametric", "sensitivity", "notes"} <= set(recording)
+    rule = next(line for line in driver.rules().splitlines() if line.startswith("$(STAGE)/book/notes.ipynb:"))
+    assert all(f"$(STAGE)/book/{name}.ipynb" in rule.split(":", 1)[1] for name in recording if name != "notes")

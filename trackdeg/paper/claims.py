@@ -347,8 +347,22 @@ def _shown(value, key, values=None) -> str:
         return span(x.min(), x.max(), "{:.1f}")
     digits = "{:.3f}" if key.startswith(("euler", "negligible")) else "{:.2f}"
     if key.endswith("peak"):
-        digits = "{:.1f}"
-    return ", ".join(digits.format(e) for e in x)
+        return ", ".join(f"{e:.1f} km/h" for e in x)
+    return ", ".join(digits.format(e) if abs(e) >= 0.01 else f"{e:.2g}" for e in x)
+
+
+def shown(value, key: str, values=None) -> str:
+    """The recomputed value of claim ``key`` as the claims table prints it (so chapters print it alike).
+
+    Parameters
+    ----------
+    value : float, bool or array_like
+    key : str
+        Claim key (its format: e.g. peak speeds in km/h with one decimal).
+    values : dict, optional
+        :func:`evaluate`'s values, for the numbers behind a yes or no.
+    """
+    return _shown(value, key, values)
 
 
 def table(values: dict, rel_tol: float = 0.1, claims=CLAIMS):
@@ -380,6 +394,18 @@ def table(values: dict, rel_tol: float = 0.1, claims=CLAIMS):
                      "ours": _shown(values[c.key], c.key, values), "verdict": assess(claim, value, rel_tol),
                      "how it is recomputed": c.how})
     return pd.DataFrame(rows).set_index("key")
+
+
+def glance_summary(frame) -> str:
+    """"36 claims from 6 chapters: 25 agree, 8 differ, 3 inconclusive" for a :func:`gather` table."""
+    import re
+
+    pages = {page for links in frame["chapter"] for page in re.findall(r'href="([^".#]+)', links)}
+    counts = frame["verdict"].value_counts()
+    parts = [f"{int(counts.get(word, 0))} {verb}" for word, verb in
+             ((AGREES, "agree"), (DIFFERS, "differ"), (INCONCLUSIVE, "inconclusive")) if counts.get(word, 0)]
+    return (f"{len(frame)} {'claim' if len(frame) == 1 else 'claims'} from {len(pages)} "
+            f"{'chapter' if len(pages) == 1 else 'chapters'}: {', '.join(parts)}")
 
 
 FIELDS = {"where": "section of the paper", "quote": "the paper's words", "paper": "the paper's value",
@@ -553,3 +579,41 @@ def trend_table(oat, negligible: float = 0.1, trends=TRENDS):
                      "max spread / nominal": float(spread.sel(parameter=name).max()),
                      "at (km/h)": float(spread.speed_kmh[at]), "verdict": verdict})
     return sentence_table(pd.DataFrame(rows).set_index("parameter"))
+
+
+def trend_records(trends, oat, section: str, negligible: float = 0.1, trend_claims=TRENDS) -> list:
+    """The verdicts of :func:`trend_table` as :func:`record` rows, with the numbers behind them.
+
+    Parameters
+    ----------
+    trends : pandas.DataFrame
+        Output of :func:`trend_table` for ``oat`` (its ``paper`` and ``verdict`` columns are used).
+    oat : xarray.Dataset
+        The one-at-a-time study it was computed from.
+    section : str
+        Anchor of the chapter's section that shows the table.
+    negligible : float
+        The threshold the table used.
+
+    Returns
+    -------
+    list of dict
+        Keys ``trend_<parameter>``.
+    """
+    from .symbols import short_symbol
+
+    moving = oat.isel(speed=slice(1, None)) if float(oat.speed[0]) == 0 else oat
+    rel_kb = ms.relative_effect(ms.at_speeds(ms.level_delta(moving), (80.0, 140.0, 250.0)))
+    rows = []
+    for name, (quote, sign, _) in trend_claims.items():
+        effect = float(rel_kb.sel(parameter=name).max())
+        if sign is None:
+            paper, ours = "negligible", f"Δ/Δ_kb up to {effect:.2f} at 80, 140, 250 km/h (threshold {negligible:g})"
+        else:
+            label = "the rail's EI" if name == "rail_profile" else short_symbol(name)
+            paper = f"E {'rises' if sign > 0 else 'falls'} with {label}"
+            hits = ms.trend(moving, name) == sign
+            ours = f"{_of((int(hits.sum()), int(hits.size)), paper)}; Δ/Δ_kb up to {effect:.2f}"
+        rows.append({"key": f"trend_{name}", "where": "Sec 3.2", "quote": quote, "paper": paper, "ours": ours,
+                     "verdict": str(trends.loc[name, "verdict"]), "how": "", "section": section})
+    return rows
