@@ -414,8 +414,8 @@ FIELDS = {"where": "section of the paper", "quote": "the paper's words", "paper"
 """The fields of a recorded verdict (:func:`record`, :func:`group`), each a variable of the group."""
 
 
-def record(claim, value, ours: str, section: str, *, key: str | None = None, rel_tol: float = 0.1,
-           uncertainty=None) -> dict:
+def record(claim, value, ours: str, section: str, *, key: str | None = None, how: str | None = None,
+           rel_tol: float = 0.1, uncertainty=None) -> dict:
     """One verdict as a chapter computes it, for its results file.
 
     Parameters
@@ -431,6 +431,8 @@ def record(claim, value, ours: str, section: str, *, key: str | None = None, rel
         Anchor of the chapter's section that shows it.
     key : str, optional
         Key of the row (default the claim's; e.g. a claim judged at several speeds).
+    how : str, optional
+        How the chapter recomputes it (default the claim's ``how``).
 
     Returns
     -------
@@ -439,7 +441,8 @@ def record(claim, value, ours: str, section: str, *, key: str | None = None, rel
     """
     claim = BY_KEY[claim] if isinstance(claim, str) else claim
     return {"key": key or claim.key, "where": claim.where, "quote": claim.quote, "paper": claim.paper,
-            "ours": ours, "verdict": assess(claim, value, rel_tol, uncertainty), "how": claim.how,
+            "ours": ours, "verdict": assess(claim, value, rel_tol, uncertainty),
+            "how": claim.how if how is None else how,
             "section": section}
 
 
