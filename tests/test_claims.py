@@ -334,6 +334,11 @@ def test_gather_keeps_every_chapters_verdicts_and_links_each_to_its_section():
     assert frame["claim"][3] == "no &lt;significant&gt; influence"  # escaped: the table is rendered as HTML
     assert claims.gather(_verdicts({"model": model}), width=10)["claim"].str.len().max() <= 12
     assert claims.glance_summary(frame) == "5 claims from 3 chapters: 1 agree, 2 differ, 2 inconclusive"
+    html = claims.glance_html(frame)
+    assert html.count("<col ") == frame.shape[1] and "table-layout: fixed" in html and "width: 100%" in html
+    assert "text-align: right" not in html and html.count('<a href="model.html#') == 2  # links kept as HTML
+    with pytest.raises(ValueError, match="no width for column"):
+        claims.glance_html(frame.assign(extra=1))
 
 
 def test_gather_merges_only_rows_that_show_the_same_value_and_verdict():

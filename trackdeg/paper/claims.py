@@ -396,6 +396,35 @@ def table(values: dict, rel_tol: float = 0.1, claims=CLAIMS):
     return pd.DataFrame(rows).set_index("key")
 
 
+GLANCE_WIDTHS = {"claim": 18, "where": 11, "paper": 12, "ours (what it measures)": 26, "verdict": 18, "chapter": 15}
+"""Column widths of the first page's table, per cent of the text column."""
+
+
+def glance_html(frame, widths=GLANCE_WIDTHS) -> str:
+    """A :func:`gather` table as HTML that fits the text column: fixed column widths, headers over their cells.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        Output of :func:`gather` (its text already escaped).
+    widths : mapping of str to float
+        Column name -> width, per cent of the column; every column of ``frame`` needs one.
+
+    Returns
+    -------
+    str
+        A ``<table>`` whose long words wrap rather than widen it.
+    """
+    missing = [c for c in frame.columns if c not in widths]
+    if missing:
+        raise ValueError(f"widths: no width for column(s) {missing}")
+    cols = "".join(f'<col style="width: {widths[c]:g}%">' for c in frame.columns)
+    out = frame.to_html(index=False, escape=False, classes="table", border=0)
+    out = out.replace('<tr style="text-align: right;">', '<tr style="text-align: left;">', 1)
+    out = out.replace("<table ", '<table style="width: 100%; table-layout: fixed; overflow-wrap: break-word" ', 1)
+    return out.replace("<thead>", f"<colgroup>{cols}</colgroup>\n  <thead>", 1)
+
+
 def glance_summary(frame) -> str:
     """"36 claims from 6 chapters: 25 agree, 8 differ, 3 inconclusive" for a :func:`gather` table."""
     import re
