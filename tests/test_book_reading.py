@@ -28,7 +28,7 @@ SLACK_PX = 1.0
 
 MEASURE_JS = r"""
 (async () => {
-  const out = {equations: [], figures: [], errors: []};
+  const out = {equations: [], figures: [], code: [], tables: [], errors: []};
   try {
     const sleep = ms => new Promise(r => setTimeout(r, ms));
     for (let i = 0; i < 100 && !(window.MathJax && MathJax.startup && MathJax.startup.promise); i++) {
@@ -38,28 +38,52 @@ MEASURE_JS = r"""
     else if (document.querySelector('.math')) { out.errors.push('MathJax did not start'); }
     await Promise.all([...document.images].map(i => i.complete ? null :
       new Promise(r => { i.addEventListener('load', r); i.addEventListener('error', r); })));
-    const scroller = el => {
-      for (let a = el.parentElement; a && a !== document.documentElement; a = a.parentElement) {
+    // every box that clips what it holds (overflow not visible), from the innermost out: its padding
+    // box, and how far to the right its content reaches when it scrolls (scrolling starts at its
+    // left edge: nothing left of that can be scrolled into view)
+    const clips = el => {
+      const out = [];
+      for (let a = el; a && a !== document.documentElement; a = a.parentElement) {
         const ox = getComputedStyle(a).overflowX;
-        if (ox === 'auto' || ox === 'scroll') return a;
+        if (ox === 'visible') continue;
+        const left = a.getBoundingClientRect().left + a.clientLeft, scrolls = ox === 'auto' || ox === 'scroll';
+        out.push({tag: a.tagName.toLowerCase() + (a.className ? '.' + String(a.className).split(' ')[0] : ''),
+                  left: left, right: left + a.clientWidth, scrolls: scrolls,
+                  extent: scrolls ? left - a.scrollLeft + a.scrollWidth : left + a.clientWidth});
       }
-      return null;
+      return out;
     };
     document.querySelectorAll('mjx-container[display="true"], mjx-container[display="block"]').forEach((c, i) => {
       const m = c.querySelector('mjx-math') || c;
-      let r = {left: Infinity, right: -Infinity, width: 0};
+      let r = {left: Infinity, right: -Infinity};
       m.querySelectorAll('mjx-c').forEach(g => {  // the glyphs: where the ink is
         const b = g.getBoundingClientRect();
         if (b.width > 0) { r.left = Math.min(r.left, b.left); r.right = Math.max(r.right, b.right); }
       });
-      if (!isFinite(r.left)) { r = m.getBoundingClientRect(); }
-      r.width = r.right - r.left;
-      const s = scroller(m);
-      const sr = s ? s.getBoundingClientRect() : {left: 0, right: window.innerWidth};
-      const reach = s ? sr.left + s.scrollWidth : window.innerWidth;
-      out.equations.push({index: i, left: r.left, right: r.right, box_left: sr.left, box_right: sr.right,
-                          reach: reach, scrolls: !!s, width: r.width,
+      if (!isFinite(r.left)) { const b = m.getBoundingClientRect(); r = {left: b.left, right: b.right}; }
+      out.equations.push({index: i, left: r.left, right: r.right, clips: clips(m.parentElement),
+                          viewport: document.documentElement.clientWidth,
                           text: (c.getAttribute('aria-label') || c.textContent || '').slice(0, 60)});
+    });
+    // code and text outputs: a line longer than its box is cut (or hidden behind a scrollbar)
+    document.querySelectorAll('article pre').forEach((pre, i) => {
+      if (!pre.clientWidth || !pre.getClientRects().length) return;  // folded away, not shown
+      const lines = pre.textContent.split('\n');
+      const longest = lines.reduce((a, b) => (b.length > a.length ? b : a), '');
+      out.code.push({index: i, scroll: pre.scrollWidth, client: pre.clientWidth, chars: longest.length,
+                     line: longest.slice(0, 60)});
+    });
+    // tables: within the text column, each header aligned as the cells under it
+    document.querySelectorAll('article table').forEach((t, i) => {
+      const r = t.getBoundingClientRect(), col = (t.closest('section') || t.closest('article')).getBoundingClientRect();
+      const rows = [...t.querySelectorAll('tbody tr')], head = t.querySelector('thead tr');
+      const misaligned = !head || !rows.length ? [] : [...head.children].filter((h, k) => {
+        const cell = rows[0].children[k];
+        const side = e => (a => ({start: 'left', end: 'right'})[a] || a)(getComputedStyle(e).textAlign);
+        return cell && side(h) !== side(cell);  // (left-to-right text: start is left)
+      }).map(h => h.textContent.trim().slice(0, 30));
+      out.tables.push({index: i, right: r.right, left: r.left, column_left: col.left, column_right: col.right,
+                       misaligned: misaligned, head: head ? head.textContent.trim().slice(0, 40) : ''});
     });
     const p = document.querySelector('article p, main p');
     const body = p ? parseFloat(getComputedStyle(p).fontSize) : 16;
@@ -147,19 +171,32 @@ def measured(chromium, base_url):
 
 
 def unreachable_equations(equations: list[dict]) -> list[dict]:
-    """Display equations with a part a reader cannot reach.
+    """Display equations with ink a reader cannot reach, each with ``why``.
 
-    A part left of the box that scrolls the equation cannot be scrolled into
-    view; a part right of it must lie within the box's scroll width; without a
-    scrolling box the equation must fit the window.
+    The glyphs (``left``..``right``, viewport px) must lie within every box
+    that clips them (``clips``, innermost first) and, last, within the
+    viewport. Inside a box that scrolls, a glyph may lie right of the box as
+    far as its scroll extent, never left of it (scrolling starts at the left
+    edge); around it the ink then reaches from where it lies to the box's
+    right edge at most.
     """
     bad = []
     for e in equations:
-        if e["left"] < e["box_left"] - SLACK_PX or e["right"] > e["reach"] + SLACK_PX:
-            bad.append(e)
-        elif not e["scrolls"] and (e["left"] < -SLACK_PX or e["right"] > e["box_right"] + SLACK_PX):
-            bad.append(e)
+        left, right = e["left"], e["right"]
+        viewport = {"tag": "viewport", "left": 0.0, "right": e["viewport"], "extent": e["viewport"], "scrolls": False}
+        for box in [*e["clips"], viewport]:
+            if left < box["left"] - SLACK_PX or right > box["extent"] + SLACK_PX:
+                cut = max(box["left"] - left, right - box["extent"])
+                bad.append({**e, "why": f"{cut:.0f} px cut by {box['tag']}"})
+                break
+            if box["scrolls"]:  # the leftmost ink stays put, the rightmost can be scrolled to its right edge
+                right = min(right, box["right"])
     return bad
+
+
+def cut_code(blocks: list[dict]) -> list[dict]:
+    """Shown code or text blocks (``pre``) whose longest line does not fit their box."""
+    return [b for b in blocks if b["scroll"] > b["client"] + SLACK_PX]
 
 
 def small_figures(figures: list[dict], font_pt: float, dpi: float, ratio: float = 0.8) -> list[dict]:
@@ -178,10 +215,21 @@ def small_figures(figures: list[dict], font_pt: float, dpi: float, ratio: float 
 
 
 def test_the_geometry_checks_can_fail():
-    cut = {"left": -40.0, "right": 600.0, "box_left": 0.0, "box_right": 700.0, "reach": 700.0, "scrolls": True}
-    wide = {"left": 10.0, "right": 1400.0, "box_left": 0.0, "box_right": 700.0, "reach": 700.0, "scrolls": False}
-    fine = {"left": 10.0, "right": 1400.0, "box_left": 0.0, "box_right": 700.0, "reach": 1410.0, "scrolls": True}
-    assert unreachable_equations([cut, wide, fine]) == [cut, wide]
+    column = {"tag": "div.math", "left": 285.0, "right": 961.0, "extent": 961.0, "scrolls": True}
+    # main's build at 1280 px: the equation's own box scrolls but is wider than the column, and the
+    # column (a row-reversed flex box) lets it overflow to the left, where no scrollbar reaches
+    box = {"tag": "mjx-container", "left": 204.0, "right": 961.0, "extent": 961.0, "scrolls": True}
+    cut = {"left": 246.7, "right": 961.0, "clips": [box, column], "viewport": 1265.0}
+    # fixed: the box is the column wide and scrolls to the equation's right end
+    fits = {"left": 290.0, "right": 1042.0, "viewport": 1265.0,
+            "clips": [{**box, "left": 285.0, "extent": 1042.0}, column]}
+    hidden = {"left": 290.0, "right": 1042.0, "viewport": 1265.0,
+              "clips": [{**column, "scrolls": False}]}  # clipped on the right by a box that does not scroll
+    wide = {"left": 10.0, "right": 1400.0, "clips": [], "viewport": 1265.0}  # past the window
+    assert [e["why"] for e in unreachable_equations([cut, fits, hidden, wide])] == [
+        "38 px cut by div.math", "81 px cut by div.math", "135 px cut by viewport"]
+    assert cut_code([{"scroll": 900, "client": 676}, {"scroll": 676, "client": 676}]) == [
+        {"scroll": 900, "client": 676}]
     fig = {"natural": 1200, "width": 700, "left": 0, "right": 700, "column_left": 0, "column_right": 700,
            "body_px": 16.0}
     assert small_figures([fig], font_pt=10, dpi=100)  # 10 pt at 100 dpi shrunk to 58 %: too small
@@ -194,7 +242,30 @@ def test_every_display_equation_is_reachable(measured):
         assert not page["errors"], (name, width, page["errors"])
         bad = unreachable_equations(page["equations"])
         if bad:
-            offenders[f"{name} @ {width} px"] = [(e["index"], e["text"][:40]) for e in bad]
+            offenders[f"{name} @ {width} px"] = [(e["index"], e["text"][:40], e["why"]) for e in bad]
+    assert offenders == {}
+
+
+def test_tables_fit_the_column_with_headers_over_their_cells(measured):
+    offenders = {}
+    for (name, width), page in measured.items():
+        for t in page["tables"]:
+            if t["right"] > t["column_right"] + SLACK_PX or t["left"] < t["column_left"] - SLACK_PX:
+                offenders.setdefault(f"{name} @ {width} px", []).append(
+                    f"table {t['index']} ({t['head']}) {t['right'] - t['column_right']:.0f} px wider than the column")
+            if t["misaligned"]:
+                offenders.setdefault(f"{name} @ {width} px", []).append(
+                    f"table {t['index']}: headers {t['misaligned']} aligned unlike their cells")
+    assert offenders == {}
+
+
+def test_no_shown_code_line_is_cut(measured):
+    """Every line of a shown code cell or text output fits its box at both widths (lines wrap)."""
+    offenders = {}
+    for (name, width), page in measured.items():
+        bad = cut_code(page["code"])
+        if bad:
+            offenders[f"{name} @ {width} px"] = [(b["chars"], b["line"][:50]) for b in bad]
     assert offenders == {}
 
 
@@ -235,6 +306,9 @@ def problems(text: str) -> list[str]:
         "NaN": r"(?<!returns )\b(?:nan|NaN)\b",
         "degenerate range": r"(?<![\d.])(\d+(?:\.\d+)?)\s*[–-]\s*\1(?![\d.])",
         "empty value": r"\b(?:at|is|of|from|to|by|reaches|and)\s+(?:km/h|MN/m|Hz|%|m²/s)",
+        # a tolerance or a change printed with too few digits ("within 0.0 %", "within 0 of"); a signed
+        # zero ("+0.00 %") in a column of differences is a change that rounds to zero, and is allowed
+        "degenerate value": r"(?<![\d.+−-])0\.0+\s?%|\bwithin\s+0(?:\.0+)?(?![.\d])",
         "empty list": r"\(\s*\)|,\s*,|\bat\s+,",
         "file readers lack": r"NOTES\.md|\.\./shared|table2\.csv|railfe",
         "project history": r"project notes|were raised|outside this project|the defaults were",
@@ -248,13 +322,16 @@ def problems(text: str) -> list[str]:
 @pytest.mark.parametrize("sample,kind", [
     ("peaks at 85–85 km/h", "degenerate range"), ("more except at  km/h, where", "empty value"),
     ("the value nan here", "NaN"), ("see {glue:text}`x`", "raw markup"), ("(see NOTES.md)", "file readers lack"),
-    ("the project notes expected", "project history"), ("(0 sweeps flagged ( ))", "empty list")])
+    ("the project notes expected", "project history"), ("(0 sweeps flagged ( ))", "empty list"),
+    ("the dissipation within 0.0 % of a converged value", "degenerate value"),
+    ("a change by 0.00% only", "degenerate value"), ("agrees within 0 of the paper", "degenerate value")])
 def test_the_text_scan_finds_each_kind_of_problem(sample, kind):
     assert any(p.startswith(kind) for p in problems(sample))
 
 
 def test_the_text_scan_passes_clean_prose():
     assert problems("The peak lies at 155 km/h; 80–140 km/h and 0.5–0.7 m; E = 2.1 at 250 km/h.") == []
+    assert problems("changes of +0.00 % and −0.0 %; within 0.05 % and within 0.01 (1 %); 10.0 % and 20.0%") == []
 
 
 def test_built_pages_have_no_broken_values_or_stray_markup(html_dir):
