@@ -229,3 +229,19 @@ def test_reuse_trusts_a_sweep_s_own_record_of_its_numerics_over_the_file_s(tmp_p
     assert note.startswith("computed here") and "numerics" in note
     _, note = tio.reuse_results(path, "sweep", _never, track=td.NOMINAL_TRACK, wheel=td.NOMINAL_WHEEL)
     assert note.startswith("read")  # numerics not asked for: not compared
+
+
+def test_track_name_names_the_changes_from_the_nominal_track():
+    """A rerun's results say which track they are: the nominal name and every changed parameter."""
+    import trackdeg as td
+    from trackdeg.io import run_attributes, track_label
+
+    assert track_label(td.NOMINAL_TRACK, td.NOMINAL_WHEEL) == "nominal"
+    track, wheel = td.with_parameters(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, pad_stiffness=200e6, wheel_mass=600.0)
+    assert track_label(track, wheel) == "nominal, k_p = 200 MN/m, m_w = 600 kg"
+    assert track_label(track) == "nominal, k_p = 200 MN/m"  # without the wheel, the track's own changes
+    assert run_attributes(track, wheel)["track_name"] == "nominal, k_p = 200 MN/m, m_w = 600 kg"
+    rail, _ = td.with_parameters(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, mass_per_length=60.0)
+    assert track_label(rail) == "nominal, ρ A = 60 kg/m"
+    import dataclasses
+    assert track_label(dataclasses.replace(track, name="stiff subgrade")) == "stiff subgrade"

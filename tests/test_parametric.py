@@ -52,7 +52,7 @@ def test_one_at_a_time_is_built_around_the_given_track():
         assert float(ds.energy_per_unit_damping.sel(parameter=p, level="nominal")[0]) == pytest.approx(nominal,
                                                                                                        rel=1e-12)
     assert ds.attrs["ballast_stiffness"] == 100e6 and ds.attrs["sleeper_spacing"] == 0.65
-    assert "given" in ds.attrs["nominal_level"] and ds.attrs["track_name"] == track.name
+    assert "given" in ds.attrs["nominal_level"] and ds.attrs["track_name"] == "nominal, l_s = 0.65 m, k_b = 100 MN/m"
 
 
 @pytest.mark.parametrize("speeds, match", [(80.0, "single value"), (np.arange(0, 10, -1.0), "non-empty"),

@@ -23,6 +23,7 @@ import datetime as _dt
 import json
 import numbers
 import os
+import re
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
@@ -34,8 +35,8 @@ from .files import atomic_write, check_writable
 from .provenance import VersionInfo, version_info
 
 __all__ = ["save_results", "load_results", "load_tree", "atomic_write", "check_writable",
-           "reuse_results", "run_attributes", "version_info", "VersionInfo", "COMPLEX_DIM", "COMPLEX_CONVENTION",
-           "CONVENTIONS", "REFERENCES"]
+           "reuse_results", "run_attributes", "track_label", "version_info", "VersionInfo", "COMPLEX_DIM",
+           "COMPLEX_CONVENTION", "CONVENTIONS", "REFERENCES"]
 
 COMPLEX_DIM = "part"
 COMPLEX_PARTS = ("re", "im")
@@ -77,6 +78,51 @@ def _attr_value(value: Any) -> Any:
     return str(value)
 
 
+_GREEK = {"rho": "ρ", "kappa": "κ", "nu": "ν", "psi": "ψ", "omega": "ω"}
+
+
+def _plain_symbol(symbol: str) -> str:
+    """A LaTeX symbol as plain text: ``k_\\mathrm{p}`` -> ``k_p``, ``\\rho A`` -> ``ρ A``."""
+    text = re.sub(r"\\mathrm\{([^}]*)\}", r"\1", symbol)
+    text = re.sub(r"\\([a-z]+)", lambda m: _GREEK.get(m.group(1), m.group(1)), text)
+    return text.replace("{", "").replace("}", "")
+
+
+def track_label(track, wheel=None) -> str:
+    """The track's name, followed by every parameter in which it (and ``wheel``) differs from the nominal.
+
+    Parameters
+    ----------
+    track : Track
+        The track; when it bears the nominal track's name, its fields (and
+        those of ``wheel``) are compared with :data:`trackdeg.NOMINAL_TRACK`
+        (and :data:`trackdeg.NOMINAL_WHEEL`).
+    wheel : Wheel, optional
+        The wheel run with it.
+
+    Returns
+    -------
+    str
+        ``"nominal"``, or ``"nominal, k_p = 200 MN/m"`` (symbols and display
+        units of :data:`trackdeg.PARAMETERS`); another name unchanged.
+    """
+    from .parameters import NOMINAL_TRACK, NOMINAL_WHEEL, PARAMETERS, TRACK_PARAMETERS, WHEEL_PARAMETERS
+
+    if track.name != NOMINAL_TRACK.name:
+        return track.name
+    pairs = [(n, getattr(track, n), getattr(NOMINAL_TRACK, n)) for n in TRACK_PARAMETERS]
+    if wheel is not None:
+        pairs += [(n, getattr(wheel, n), getattr(NOMINAL_WHEEL, n)) for n in WHEEL_PARAMETERS]
+    changed = []
+    for name, value, nominal in pairs:
+        if isinstance(value, numbers.Real) and isinstance(nominal, numbers.Real) and value != nominal:
+            info = PARAMETERS[name]
+            unit = info.display_units or info.units
+            unit = "" if unit in ("1", "–", "") else f" {unit}"
+            changed.append(f"{_plain_symbol(info.symbol)} = {info.display(value):.4g}{unit}")
+    return ", ".join([track.name, *changed])
+
+
 def run_attributes(track=None, wheel=None, numerics=None, beam: str | None = None) -> dict[str, Any]:
     """Attributes recording what a result was solved with.
 
@@ -84,7 +130,7 @@ def run_attributes(track=None, wheel=None, numerics=None, beam: str | None = Non
     ----------
     track : Track, optional
         Its parameters as attributes named like the fields (SI units, see
-        :data:`trackdeg.UNITS`) and ``track_name``.
+        :data:`trackdeg.UNITS`) and ``track_name`` (:func:`track_label`).
     wheel : Wheel, optional
         Its parameters (the contact stiffness resolved).
     numerics : Numerics, optional
@@ -101,7 +147,7 @@ def run_attributes(track=None, wheel=None, numerics=None, beam: str | None = Non
 
     out: dict[str, Any] = {}
     if track is not None:
-        out.update({n: getattr(track, n) for n in TRACK_PARAMETERS}, track_name=track.name)
+        out.update({n: getattr(track, n) for n in TRACK_PARAMETERS}, track_name=track_label(track, wheel))
     if wheel is not None:
         out.update({n: getattr(wheel, n) for n in WHEEL_PARAMETERS})
     if numerics is not None:

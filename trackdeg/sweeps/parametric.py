@@ -12,6 +12,7 @@ import json
 import numpy as np
 import xarray as xr
 
+from ..io import track_label
 from ..moving import DEFAULT_NUMERICS, Numerics
 from ..parameters import (
     NOMINAL_TRACK,
@@ -37,7 +38,7 @@ RAIL_LEVELS = ("54E1 (paper)", None, "60E1 (paper)")
 
 
 def _attrs(track, wheel, beam, numerics, **extra) -> dict:
-    return {**parameters_dict(track, wheel), "beam": beam, "track_name": track.name,
+    return {**parameters_dict(track, wheel), "beam": beam, "track_name": track_label(track, wheel),
             "numerics": json.dumps(dataclasses.asdict(numerics)), **extra}
 
 

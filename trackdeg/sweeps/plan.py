@@ -17,6 +17,7 @@ import warnings
 import numpy as np
 import xarray as xr
 
+from ..io import track_label
 from ..moving import SPEED_UNIT_WARNING, Numerics
 from ..parameters import UNITS, Track, Wheel, parameters_dict, with_parameters
 from ..rail import check_beam, critical_speed
@@ -290,6 +291,6 @@ def dataset(plan: Plan, flat: np.ndarray, status: np.ndarray, attrs: dict) -> xr
     if "speed" in plan.fixed:
         out["speed"] = plan.fixed["speed"]
         out["speed_kmh"] = plan.fixed["speed"] * 3.6
-    out.update(beam=plan.beam, track_name=plan.track.name, cases=plan.size, swept=" ".join(plan.columns),
-               numerics=json.dumps(dataclasses.asdict(plan.numerics)), **attrs)
+    out.update(beam=plan.beam, track_name=track_label(plan.track, plan.wheel), cases=plan.size,
+               swept=" ".join(plan.columns), numerics=json.dumps(dataclasses.asdict(plan.numerics)), **attrs)
     return xr.Dataset(data, coords=coords, attrs=out)
