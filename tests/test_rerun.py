@@ -115,9 +115,15 @@ def test_rerun_far_from_nominal_stays_true(name, label, tmp_path):
     proc = make_chapter(name, params, out)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     assert check_rerun(name, out) == []
+    ds = load_results(out / f"{name}.nc")
     for key, value in PARAMETER_SETS[label].items():
-        ds = load_results(out / f"{name}.nc")
         assert ds.attrs[f"param_{key}"] == value
+    # the page, the results and the figures say what this run is
+    page = _visible_text((out / "html" / f"{name}.html").read_text(encoding="utf-8"))
+    assert "This page was run with:" in page and "(book: " in page
+    assert ds.attrs["track_name"].startswith("nominal, ") and ds.attrs["param_results_dir"] == str(out)
+    assert not [p.name for p in (out / "figures").iterdir() if re.search(r"-fig\d+\.", p.name)]
+    assert "MissingIDFieldWarning" not in proc.stdout + proc.stderr
 
 
 def test_readme_example_runs_as_written(tmp_path):
@@ -137,6 +143,7 @@ def test_readme_example_runs_as_written(tmp_path):
     mathjax = re.findall(r'<script[^>]+src="([^"]*mathjax[^"]*)"', page, re.I)
     assert mathjax and all(not re.match(r"(https?:)?//", src) for src in mathjax)
     assert all((out / "html" / src.split("?")[0]).is_file() for src in mathjax)
+    assert re.search(r'href="_static/reading\.css', page), "the page lacks the book's stylesheet"
     assert 'class="toggle' in page or "dropdown" in page, "solutions are not folded"
     pngs, svgs = sorted((out / "figures").glob("*.png")), sorted((out / "figures").glob("*.svg"))
     assert pngs and [p.stem for p in pngs] == [p.stem for p in svgs]
@@ -151,3 +158,71 @@ def test_readme_example_runs_as_written(tmp_path):
     after = {p: p.stat().st_mtime_ns for p in results.glob("*")} if results.exists() else {}
     assert after == before
     assert {p: p.stat().st_mtime_ns for p in (ROOT / "book").glob("*")} == book
+
+
+# ---------------------------------------------------------------- what a rerun's page and files say about it
+
+def test_rerun_banner_names_each_change_against_the_book(driver):
+    chapter = driver.find_chapter("parametric")
+    checked = driver.check_params(chapter, {"pad_stiffness": 200e6, "speed_max_kmh": 250})
+    text = driver.banner(driver.changes(chapter, checked))
+    assert r"This page was run with: $k_\mathrm{p}$ = 200 MN/m (book: 1000 MN/m)" in text  # Table 1: 1000 MN/m
+    assert "`speed_max_kmh` = 250 (book: 300)" in text
+    assert text.startswith("```{admonition}") and text.rstrip().endswith("```")
+    same = driver.check_params(chapter, {"pad_stiffness": 1000e6, "speed_max_kmh": 300})
+    assert driver.changes(chapter, same) == []  # the book's own values change nothing
+    assert "the book's own parameters" in driver.banner([])
+
+
+def test_banner_goes_under_the_title_of_the_page(driver, tmp_path):
+    notebook = tmp_path / "c.ipynb"
+    cells = [{"cell_type": "code", "source": "x = 1", "metadata": {}, "outputs": []},
+             {"cell_type": "markdown", "source": "# Title\n\nThe first paragraph.", "metadata": {}}]
+    notebook.write_text(json.dumps({"cells": cells, "metadata": {}, "nbformat": 4, "nbformat_minor": 5}))
+    driver.add_banner(notebook, "BOX\n")
+    source = json.loads(notebook.read_text())["cells"][1]["source"]
+    assert source.startswith("# Title\n") and source.index("BOX") < source.index("The first paragraph.")
+
+
+def test_figures_are_named_by_what_they_show(driver):
+    png = {"image/png": "iVBORw0KGgo="}
+    svg = {**png, "image/svg+xml": "<svg><!-- train speed (km/h) --><!-- Fig 3: nominal track --></svg>"}
+    cells = [{"cell_type": "markdown", "source": "# The chapter\n"},
+             {"cell_type": "code", "source": "", "outputs": [{"data": png}]},
+             {"cell_type": "markdown", "source": "## Why the stiff *subgrade* has $f_1$ peaks\n"},
+             {"cell_type": "code", "source": "", "outputs": [{"data": png}, {"data": {"text/plain": "x"}},
+                                                            {"data": png}, {"data": svg}]}]
+    assert [name for _, name in driver.figure_names(cells)] == [
+        "the-chapter", "why-the-stiff-subgrade-has-peaks", "why-the-stiff-subgrade-has-peaks-2",
+        "paper-fig3-nominal-track"]
+
+
+def test_chapters_are_read_without_nbformat_warnings(driver):
+    """Cell ids normalised before papermill: nothing warns that missing ids "will become a hard error"."""
+    import warnings
+
+    import nbformat
+
+    for chapter in driver.read_toc():
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            nb = driver.normalised(chapter.path)
+            nbformat.validate(nb)
+            driver.parameter_defaults(chapter.path)
+        ids = [cell["id"] for cell in nb.cells]
+        assert len(set(ids)) == len(ids) and ids == [c["id"] for c in driver.normalised(chapter.path).cells]
+
+
+def test_results_record_the_output_folder_not_the_staging_one(driver, tmp_path):
+    import numpy as np
+    import xarray as xr
+
+    from trackdeg.io import save_results
+
+    staging, out = tmp_path / ".run-abc123", tmp_path / "my-run"
+    data = xr.Dataset({"e": ("s", np.ones(2), {"units": "m2 s-1", "long_name": "energy"})},
+                      coords={"s": ("s", [1.0, 2.0], {"units": "m s-1", "long_name": "speed"})})
+    save_results(data, staging / "c.nc", parameters={"results_dir": str(staging), "speed_max_kmh": 250.0})
+    driver.record_output_folder(staging, out)
+    attrs = load_results(staging / "c.nc").attrs
+    assert attrs["param_results_dir"] == str(out) and attrs["param_speed_max_kmh"] == 250.0

@@ -9,6 +9,7 @@ import json
 import math
 import os
 import re
+import tempfile
 from pathlib import Path
 
 import yaml
@@ -27,10 +28,33 @@ def _literal(text: str):
         return None
 
 
+def normalised(path: Path):
+    """The notebook at ``path`` as nbformat 4.5 with a unique id on every cell (a NotebookNode).
+
+    The book's notebooks may lack cell ids (or, merged, repeat one); nbformat then warns, to the
+    student's terminal, that this "will become a hard error". A missing or repeated id becomes
+    ``<stem>-<cell number>``, stable from run to run.
+    """
+    import nbformat
+    data = json.loads(Path(path).read_text(encoding="utf-8"))
+    data["nbformat"], data["nbformat_minor"] = 4, max(5, data.get("nbformat_minor", 0))
+    seen = set()
+    for number, cell in enumerate(data.get("cells", [])):
+        ident = cell.get("id")
+        if not isinstance(ident, str) or not re.fullmatch(r"[A-Za-z0-9_-]{1,64}", ident) or ident in seen:
+            ident = f"{Path(path).stem}-{number}"
+        seen.add(ident)
+        cell["id"] = ident
+    return nbformat.from_dict(data)
+
+
 def _inspect(path: Path) -> dict:
     import papermill
     try:
-        return papermill.inspect_notebook(str(path))
+        with tempfile.TemporaryDirectory(prefix="trackdeg-inspect-") as tmp:  # its ids normalised: no warning
+            copy = Path(tmp) / Path(path).name
+            copy.write_text(json.dumps(normalised(path)), encoding="utf-8")
+            return papermill.inspect_notebook(str(copy))
     except Exception as exc:
         raise DriverError(f"{path}: cannot read its parameters: {exc}") from exc
 
@@ -220,3 +244,48 @@ def check_knobs(chapter, checked: dict, defaults: dict) -> None:
             td.stepped_values(**kwargs)
         except (TypeError, ValueError) as exc:
             raise DriverError(f"chapter {chapter.name}: {exc}") from None
+
+
+def _shown(value, name: str | None = None) -> str:
+    """A parameter's value as a reader reads it: a Track/Wheel field in its display unit, a knob as given."""
+    import trackdeg as td
+    if name in td.PARAMETERS and _is_number(value):
+        info = td.PARAMETERS[name]
+        unit = info.display_units or info.units
+        return f"{info.display(value):.4g}" + ("" if unit in ("1", "–", "") else f" {unit}")
+    if isinstance(value, float):
+        return f"{value:g}"
+    return "derived" if value is None else str(value)
+
+
+def changes(chapter, checked: dict) -> list[tuple[str, str, str]]:
+    """(parameter, value of this run, value of the book) of every parameter a rerun changes.
+
+    A Track/Wheel field is named by its symbol (MyST math) and shown in its display unit; the
+    book's value is the notebook's override, else the nominal track's. A chapter knob is named as
+    in the parameters cell.
+    """
+    import trackdeg as td
+    defaults = parameter_defaults(chapter.path)
+    nominal = td.parameters_dict(td.NOMINAL_TRACK, td.NOMINAL_WHEEL)
+    book_fields = {**nominal, **(defaults.get(OVERRIDES_PARAM) or {})}
+    rows = []
+    for name, value in (checked.get(OVERRIDES_PARAM) or {}).items():
+        if value != book_fields.get(name):
+            rows.append((f"${td.PARAMETERS[name].symbol}$", _shown(value, name), _shown(book_fields.get(name), name)))
+    for name, value in checked.items():
+        if name not in (OVERRIDES_PARAM, RESULTS_PARAM) and value != defaults.get(name):
+            rows.append((f"`{name}`", _shown(value), _shown(defaults.get(name))))
+    return rows
+
+
+def banner(rows: list[tuple[str, str, str]]) -> str:
+    """The box at the top of a rerun's page: what this run changed against the book (MyST markdown)."""
+    if rows:
+        listed = "; ".join(f"{name} = {value} (book: {book})" for name, value, book in rows)
+        text = (f"This page was run with: {listed}. Every number, figure and verdict below is computed "
+                "with these values: where the page compares with the paper, it compares this track with "
+                "the paper's, not the model with the paper.")
+    else:
+        text = "This page was rerun with the book's own parameters."
+    return f"```{{admonition}} Not the book's page: a rerun\n:class: important\n{text}\n```\n"

@@ -27,8 +27,11 @@ from chapter_params import (  # noqa: E402, F401 (the tests reach them through t
     OVERRIDES_PARAM,
     RESULTS_PARAM,
     DriverError,
+    banner,
+    changes,
     check_params,
     load_params,
+    normalised,
     parameter_defaults,
 )
 
@@ -92,7 +95,7 @@ def execute(chapter: Chapter, output: Path, cwd: Path, parameters: dict, svg: bo
     os.environ["IPYTHONDIR"] = tmp.name
     start = time.perf_counter()
     try:
-        papermill.execute_notebook(str(chapter.path), str(partial), parameters=parameters, kernel_name=kernel,
+        papermill.execute_notebook(normalised(chapter.path), str(partial), parameters=parameters, kernel_name=kernel,
                                    cwd=str(cwd), progress_bar=False, kernel_manager_class=IPCKernelManager,
                                    execution_timeout=cell_timeout)
     except PapermillExecutionError as exc:
@@ -182,24 +185,79 @@ def check_output(out: Path, root: Path = ROOT) -> Path:
     return out
 
 
+def _slug(text: str, words: int = 6) -> str:
+    """A file-name part from a heading: "Why the stiff subgrade has peaks" -> ``why-the-stiff-subgrade-has-peaks``."""
+    text = re.sub(r"\$[^$]*\$|\{[^}]*\}`[^`]*`|[`*_]", " ", text)
+    return "-".join(re.findall(r"[a-z0-9]+", text.lower())[:words]) or "figure"
+
+
+def figure_names(cells: list[dict]) -> list[tuple[dict, str]]:
+    """(output data, file name) of every figure of an executed notebook, named by what it shows.
+
+    A figure titled with the paper's figure number ("Fig 3: nominal track", read from the text of
+    its SVG) is ``paper-fig3-nominal-track``; any other takes the heading of the section it is in. A name already given
+    gets ``-2``, ``-3``, ... in the order of the page.
+    """
+    heading, used, named = "figure", {}, []
+    for cell in cells:
+        source = "".join(cell.get("source", ""))
+        if cell.get("cell_type") == "markdown":
+            found = re.findall(r"(?m)^#{1,4}\s+(.+)$", re.sub(r"```.*?```", "", source, flags=re.S))
+            heading = _slug(found[-1]) if found else heading
+            continue
+        for output in cell.get("outputs", []):
+            data = output.get("data", {})
+            if not {"image/png", "image/svg+xml"} & set(data):
+                continue
+            svg = data.get("image/svg+xml", "")
+            paper = re.search(r"<!-- \$?Figs? (\d+)[^>:]*: ([^>]*?) -->", svg if isinstance(svg, str) else "".join(svg))
+            base = f"paper-fig{paper.group(1)}-{_slug(paper.group(2), 4)}" if paper else heading
+            used[base] = used.get(base, 0) + 1
+            named.append((data, base if used[base] == 1 else f"{base}-{used[base]}"))
+    return named
+
+
 def save_figures(notebook: Path, folder: Path, stem: str) -> None:
-    """Write every figure output of an executed notebook as ``<stem>-figNN.png`` and ``.svg``."""
+    """Write every figure of an executed notebook as ``<stem>-<name>.png`` and ``.svg`` (:func:`figure_names`)."""
     folder.mkdir(parents=True, exist_ok=True)
-    outputs = [o for c in json.loads(notebook.read_text(encoding="utf-8"))["cells"] for o in c.get("outputs", [])]
-    figures = [o["data"] for o in outputs if {"image/png", "image/svg+xml"} & set(o.get("data", {}))]
-    for count, data in enumerate(figures, 1):
+    for data, name in figure_names(json.loads(notebook.read_text(encoding="utf-8"))["cells"]):
         for mime, suffix in (("image/png", "png"), ("image/svg+xml", "svg")):
             text = data.get(mime, "") if isinstance(data.get(mime, ""), str) else "".join(data[mime])
             if text:
-                path = folder / f"{stem}-fig{count:02d}.{suffix}"
+                path = folder / f"{stem}-{name}.{suffix}"
                 path.write_bytes(base64.b64decode(text) if suffix == "png" else text.encode())
+
+
+def add_banner(notebook: Path, text: str) -> None:
+    """Put ``text`` (markdown) at the top of an executed notebook's page: under the title of its first cell."""
+    nb = json.loads(notebook.read_text(encoding="utf-8"))
+    first = next((c for c in nb["cells"] if c["cell_type"] == "markdown"), None)
+    source = "".join(first["source"]) if first else ""
+    title = re.match(r"#[^\n]*\n", source)
+    if title:
+        first["source"] = source[:title.end()] + "\n" + text + "\n" + source[title.end():]
+    else:
+        nb["cells"].insert(0, {"cell_type": "markdown", "id": "rerun-banner", "metadata": {}, "source": text})
+    notebook.write_text(json.dumps(nb, indent=1), encoding="utf-8")
+
+
+def record_output_folder(folder: Path, out: Path) -> None:
+    """In every results file of ``folder``, record ``out`` (not the staging folder) as ``param_results_dir``."""
+    import netCDF4
+    for path in sorted(folder.glob("*.nc")):
+        with netCDF4.Dataset(path, "a") as ds:
+            if f"param_{RESULTS_PARAM}" in ds.ncattrs():
+                ds.setncattr(f"param_{RESULTS_PARAM}", str(out))
 
 
 def render(notebook: Path, folder: Path, root: Path = ROOT, log=print) -> Path:
     """Build an HTML page of an executed notebook into ``folder``: a one-chapter book with the book's _config.yml."""
     log(f"chapter {notebook.stem}: rendering the page")
     with tempfile.TemporaryDirectory(prefix="trackdeg-page-") as tmp:
-        (Path(tmp) / "_config.yml").write_text(yaml.safe_dump(book_config(root, launch=False), sort_keys=False))
+        config = book_config(root, launch=False)
+        (Path(tmp) / "_config.yml").write_text(yaml.safe_dump(config, sort_keys=False))
+        for static in (config.get("sphinx", {}).get("config", {}).get("html_static_path") or []):
+            shutil.copytree(root / static, Path(tmp) / static)  # the book's stylesheet: the page reads as the book
         shutil.copy2(notebook, Path(tmp) / notebook.name)
         (Path(tmp) / "_toc.yml").write_text(f"format: jb-book\nroot: {notebook.stem}\n")
         proc = subprocess.run([str(Path(sys.executable).with_name("jupyter-book")), "build", tmp, "--builder",
@@ -227,6 +285,8 @@ def rerun(name: str, params_file=None, output=None, toc: Path = TOC, html=True, 
             raise
         log(f"chapter {chapter.name}: ok in {seconds:.1f} s")
         executed.write_text(executed.read_text().replace(json.dumps(tmp)[1:-1], json.dumps(str(out))[1:-1]))
+        add_banner(executed, banner(changes(chapter, params)))
+        record_output_folder(Path(tmp), out)
         save_figures(executed, Path(tmp) / "figures", chapter.name)
         if html:
             render(executed, Path(tmp) / "html", log=log)
