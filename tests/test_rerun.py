@@ -226,3 +226,12 @@ def test_results_record_the_output_folder_not_the_staging_one(driver, tmp_path):
     driver.record_output_folder(staging, out)
     attrs = load_results(staging / "c.nc").attrs
     assert attrs["param_results_dir"] == str(out) and attrs["param_speed_max_kmh"] == 250.0
+
+
+def test_executed_notebook_has_cell_ids_and_names_its_source(driver, data_dir, tmp_path):
+    """The normalised notebook goes to papermill; the executed copy names its source file, not the whole node."""
+    driver.run("failing", data_dir / "_toc.yml", tmp_path / "staging", tmp_path / "results", log=lambda msg: None)
+    nb = json.loads((tmp_path / "staging" / "failing.ipynb").read_text())
+    assert nb["metadata"]["papermill"]["input_path"] == "failing.ipynb"
+    ids = [cell.get("id") for cell in nb["cells"]]
+    assert all(ids) and len(set(ids)) == len(ids)

@@ -107,6 +107,7 @@ def execute(chapter: Chapter, output: Path, cwd: Path, parameters: dict, svg: bo
         os.environ.pop("IPYTHONDIR") if saved is None else os.environ.update(IPYTHONDIR=saved)
         tmp.cleanup()
     nb = json.loads(partial.read_text())  # papermill's injected cell holds this machine's paths: not for the page
+    nb["metadata"].get("papermill", {}).update(input_path=chapter.path.name, output_path=output.name)  # not the node
     for cell in nb["cells"]:
         tags = cell.get("metadata", {}).get("tags", [])
         tags += ["remove-cell"] if "injected-parameters" in tags else []
