@@ -421,3 +421,37 @@ def speed_bands(mask: xr.DataArray, dim: str = "speed", kmh: str = "speed_kmh") 
     edges = np.diff(np.concatenate([[0], held.astype(int), [0]]))
     starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1
     return [(float(speeds[a]), float(speeds[b])) for a, b in zip(starts, stops)]
+
+
+def shift_change(da: xr.DataArray, speeds_kmh, shift: float, dim: str = "speed") -> np.ndarray:
+    """Largest relative change of a curve at some speeds when it moves by ``shift`` in speed.
+
+    A resonance a fraction ``shift`` higher moves a resonance-dominated curve E(v) to about
+    E(v / (1 + shift)): this is max(|E(v (1 - shift)) / E(v) - 1|, |E(v (1 + shift)) / E(v) - 1|),
+    the linear interpolant of the curve read at the shifted speeds (clipped to its range).
+
+    Parameters
+    ----------
+    da : xarray.DataArray
+        One-dimensional curve along ``dim`` (speed in m/s), positive.
+    speeds_kmh : array_like
+        Speeds [km/h].
+    shift : float
+        Relative shift, in (0, 1).
+    dim : str
+        The speed dimension.
+
+    Returns
+    -------
+    numpy.ndarray
+        Relative changes [1], one per speed.
+    """
+    if not 0.0 < shift < 1.0:
+        raise ValueError(f"shift_change needs a relative shift in (0, 1); got {shift!r}")
+    if da.ndim != 1:
+        raise ValueError(f"shift_change needs a 1-D curve; got dims {da.dims}")
+    x, y = np.asarray(da[dim], float) / KMH, np.asarray(da.values, float)
+    v = np.atleast_1d(np.asarray(speeds_kmh, float))
+    at = np.interp(v, x, y)
+    moved = [np.interp(np.clip(v * f, x.min(), x.max()), x, y) for f in (1 - shift, 1 + shift)]
+    return np.max([np.abs(m / at - 1) for m in moved], axis=0)
