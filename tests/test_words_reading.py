@@ -65,3 +65,11 @@ def test_shift_change_is_zero_on_a_flat_curve_and_large_on_a_flank():
     assert change[0] > 0.3 and change[1] < 1e-6
     with pytest.raises(ValueError, match="shift"):
         measures.shift_change(line, [100.0], 1.5)
+
+
+def test_rising_from_finds_where_the_last_fall_ends():
+    assert words.rising_from([1, 2, 3], [10, 20, 30]) == 10.0
+    assert words.rising_from([1, 3, 2, 2, 4], [10, 20, 30, 40, 50]) == 30.0  # equal steps do not fall
+    assert np.isnan(words.rising_from([1, 3, 2], [10, 20, 30]))
+    with pytest.raises(ValueError, match="two finite"):
+        words.rising_from([1.0], [10.0])

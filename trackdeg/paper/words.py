@@ -451,3 +451,20 @@ def closest_phrase(value: float, grid, target: float, what: str, fmt: str = "{:.
     if np.any(np.isclose(best, value)):
         return f"the speed of the study closest to {what}"
     return f"not the speed of the study closest to {what} (that is {fmt.format(best[0])} {unit})"
+
+
+def rising_from(values, positions):
+    """The first position from which a sequence never falls again to its end (NaN when its last step falls).
+
+    Parameters
+    ----------
+    values, positions : array_like
+        The sequence and its abscissae, in the same (ascending) order.
+    """
+    y, x = np.asarray(values, float), np.asarray(positions, float)
+    if y.size != x.size or y.size < 2 or not np.all(np.isfinite(y)):
+        raise ValueError("rising_from needs at least two finite values, one per position")
+    falls = np.flatnonzero(np.diff(y) < 0)
+    if falls.size and falls[-1] == y.size - 2:
+        return float("nan")
+    return float(x[falls[-1] + 1]) if falls.size else float(x[0])
