@@ -74,8 +74,8 @@ def floquet_sums(xi, omega, ls, ei, kag, rho_a, rho_i, euler, out):
 
 
 @njit(cache=True, error_model="numpy")
-def node_arrays(xi, speed, weights, g, ls, n, ei, kag, rho_a, rho_i, euler, even, odd, scaled, scaled_odd,
-                denominator, diagonal):
+def node_arrays(xi, speed, weights, g, ls, n, ei, kag, rho_a, rho_i, euler, even, odd, root_even, root_odd,
+                coupled, denominator, diagonal):
     """Everything the Theta products need, one pass over the nodes.
 
     Parameters
@@ -96,17 +96,24 @@ def node_arrays(xi, speed, weights, g, ls, n, ei, kag, rho_a, rho_i, euler, even
         Euler-Bernoulli rail (else Timoshenko).
     even, odd : ndarray, (nodes, N_t + 1) and (nodes, N_t)
         Filled with E_j and O_j [m/N].
-    scaled : ndarray, (nodes, 2 N_t + 1)
-        Filled with [Re(w s) E, Im(w s) O], s = g / (1 + g sum_p a_p).
-    scaled_odd : ndarray, (nodes, N_t)
-        Filled with Re(w s) O.
+    root_even, root_odd : ndarray, (nodes, N_t + 1) and (nodes, N_t)
+        Filled with sqrt(abs(Re(w s))) E and sqrt(abs(Re(w s))) O, s = g / (1 + g sum_p a_p): the
+        rows with Re(w s) >= 0 first, in node order, then the others in reverse node order, so that
+        E^T Re(w s) E is the difference of two symmetric rank-k products (BLAS syrk).
+    coupled : ndarray, (nodes, N_t)
+        Filled with Im(w s) O.
     denominator : ndarray of complex, (nodes,)
         Filled with 1 + g sum_p a_p (the Floquet sum over all harmonics).
     diagonal : ndarray, (N_t + 1,)
         Filled with sum_nodes w E_j [m/N rad/m].
 
+    Returns
+    -------
+    int
+        The number of rows with Re(w s) >= 0.
+
     Every kernel called by the solver fills arrays it is given and returns at most
-    floats: boxing a new array calls back into Python, where a Ctrl-C would
+    numbers: boxing a new array calls back into Python, where a Ctrl-C would
     surface as a SystemError instead of a KeyboardInterrupt.
     """
     nodes = xi.size
@@ -114,6 +121,7 @@ def node_arrays(xi, speed, weights, g, ls, n, ei, kag, rho_a, rho_i, euler, even
     diagonal[:] = 0.0
     ap = np.empty(n + 1)
     am = np.empty(n + 1)
+    positive, negative = 0, nodes - 1
     for i in range(nodes):
         x = xi[i]
         omega = speed * x
@@ -121,7 +129,14 @@ def node_arrays(xi, speed, weights, g, ls, n, ei, kag, rho_a, rho_i, euler, even
         den = 1 + g[i] * floquet_term(x, omega, ls, ei, kag, rho_a, rho_i, euler)
         denominator[i] = den
         c = weights[i] * g[i] / den
-        cr, ci = c.real, c.imag
+        ci = c.imag
+        root = math.sqrt(abs(c.real))
+        if c.real >= 0:
+            row = positive
+            positive += 1
+        else:
+            row = negative
+            negative -= 1
         w = weights[i]
         for j in range(n + 1):  # branch-free, so that it vectorises
             kp = j * zone - x
@@ -130,17 +145,18 @@ def node_arrays(xi, speed, weights, g, ls, n, ei, kag, rho_a, rho_i, euler, even
             ap[j] = (e * up + d) / ((c2 * up + c1) * up + c0)
             am[j] = (e * um + d) / ((c2 * um + c1) * um + c0)
         even[i, 0] = ap[0]
-        scaled[i, 0] = cr * ap[0]
+        root_even[row, 0] = root * ap[0]
         diagonal[0] += w * ap[0]
         for j in range(1, n + 1):
             ev = (ap[j] + am[j]) * SQRT_HALF
             od = (ap[j] - am[j]) * SQRT_HALF
             even[i, j] = ev
             odd[i, j - 1] = od
-            scaled[i, j] = cr * ev
-            scaled[i, n + j] = ci * od
-            scaled_odd[i, j - 1] = cr * od
+            root_even[row, j] = root * ev
+            root_odd[row, j - 1] = root * od
+            coupled[i, j - 1] = ci * od
             diagonal[j] += w * ev
+    return positive
 
 
 @njit(cache=True, error_model="numpy")
@@ -186,6 +202,52 @@ def deflection_and_energy(even, odd, x, y, keep, denominator, transfer, xi, wk, 
         gauss += wg[i] * dens
         kept += wk[i] * x2 * (hk.real * hk.real + hk.imag * hk.imag)
     return kronrod, gauss, kept
+
+
+@njit(cache=True, error_model="numpy")
+def support_arrays(xi, speed, pad_stiffness, pad_damping, ballast_stiffness, ballast_damping, sleeper_mass, ls,
+                   g, h):
+    """G(omega)/l_s [N/m^2] and H_s(omega) [1] at omega = v xi into ``g`` and ``h`` (supports.support_parts).
+
+    (k_p + j omega c_p)(-omega^2 M_s + j omega c_b + k_b) / (-omega^2 M_s + j omega (c_p + c_b) + k_p + k_b)
+    per l_s, and the sleeper transfer (k_p + j omega c_p) / (the same denominator), eqs (19), (22).
+    """
+    for i in range(xi.size):
+        w = speed * xi[i]
+        pad = complex(pad_stiffness, w * pad_damping)
+        rest = complex(ballast_stiffness - w * w * sleeper_mass, w * ballast_damping)
+        transfer = pad / (pad + rest)
+        h[i] = transfer
+        g[i] = transfer * rest / ls
+
+
+@njit(cache=True, error_model="numpy")
+def contact_force(even, odd, coupling, omega_pass, contact_stiffness, wheel_mass, load, x, y):
+    """Solve eqs (36)-(41) in the even/odd basis (moving._contact_force) into ``x`` (N_t + 1) and ``y`` (N_t).
+
+    [[Theta_ee + D, -C], [C^T, Theta_oo + D]] [x; y] = -Q [Theta_ee[:, 0]; C[0]] over the rows and
+    columns j = 1..N_t, D = diag(1/k_H - 1/(m_w (j Omega)^2)); x_0 = Q.
+    """
+    n = odd.shape[0]
+    phi = np.empty((2 * n, 2 * n))
+    rhs = np.empty(2 * n)
+    for r in range(n):
+        for c in range(n):
+            phi[r, c] = even[r + 1, c + 1]
+            phi[r, n + c] = -coupling[r + 1, c]
+            phi[n + r, c] = coupling[c + 1, r]
+            phi[n + r, n + c] = odd[r, c]
+        jw = (r + 1) * omega_pass
+        d = 1 / contact_stiffness - 1 / (wheel_mass * jw * jw)
+        phi[r, r] += d
+        phi[n + r, n + r] += d
+        rhs[r] = -load * even[r + 1, 0]
+        rhs[n + r] = -load * coupling[0, r]
+    sol = np.linalg.solve(phi, rhs)
+    x[0] = load
+    for r in range(n):
+        x[r + 1] = sol[r]
+        y[r] = sol[n + r]
 
 
 @njit(cache=True, error_model="numpy")

@@ -27,13 +27,14 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import blas
 from threadpoolctl import ThreadpoolController
 
 from . import kernels
 from .parameters import NOMINAL_WHEEL, Track, Wheel
 from .quadrature import GAUSS_WEIGHTS, KRONROD_NODES, KRONROD_WEIGHTS, rail_poles, xi_grid  # noqa: F401
 from .rail import check_beam, critical_speed
-from .supports import sleeper_transfer, support_parts
+from .supports import sleeper_transfer
 
 SPEED_UNIT_WARNING = 120.0
 """Speeds above this (m/s, 432 km/h) warn that ``speed`` is in m/s, not km/h."""
@@ -384,25 +385,35 @@ class EvenOddFlexibility:
         return _from_even_odd(b, n)
 
 
-def _theta(even, odd, scaled, scaled_odd, diagonal) -> EvenOddFlexibility:
+def _symmetric_product(rows, positive):
+    """R_+^T R_+ - R_-^T R_-, R_+ = rows[:positive], R_- = rows[positive:] (two BLAS syrk, half the flops of gemm)."""
+    out = blas.dsyrk(1.0, rows[:positive].T)
+    if positive < rows.shape[0]:
+        out = blas.dsyrk(-1.0, rows[positive:].T, beta=1.0, c=out, overwrite_c=True)
+    upper = np.triu(out, 1)
+    return np.triu(out) + upper.T
+
+
+def _theta(even, odd, root_even, root_odd, coupled, positive, diagonal) -> EvenOddFlexibility:
     """(1/2 pi) int Theta d(xi) over xi in R, Theta = diag(a) - s a a^T (eqs 30-34).
 
     ``a`` is real (the free rail is undamped) and the nodes xi >= 0 are folded by
     reality, Theta_mn(-xi) = conj(Theta_-m,-n(xi)). In the even/odd combinations of
     the harmonics (:mod:`trackdeg.kernels`) the folded integral splits into three
     real products: E^T Re(w s) E and O^T Re(w s) O (the real part, even-even and
-    odd-odd) and E^T Im(w s) O (the imaginary part, even-odd); a third of the
-    flops of the one product a^T [Re(w s) a, Im(w s) a].
+    odd-odd; symmetric, each the difference of two syrk products over the nodes
+    with Re(w s) >= 0 and < 0, ``root_even`` and ``root_odd`` holding
+    sqrt(abs(Re(w s))) E and O, the first ``positive`` rows those with Re(w s) >= 0)
+    and E^T Im(w s) O (the imaginary part, even-odd; ``coupled`` is Im(w s) O).
     """
     n = odd.shape[1]
-    top = even.T @ scaled
     d = np.sqrt(2) * diagonal  # sum of w (a_j + a_-j)
     d[0] = 2 * diagonal[0]
-    ee = top[:, :n + 1] * (-1 / np.pi)
+    ee = _symmetric_product(root_even, positive) * (-1 / np.pi)
     ee[np.diag_indices(n + 1)] += d / (2 * np.pi)
-    oo = (odd.T @ scaled_odd) * (-1 / np.pi)
+    oo = _symmetric_product(root_odd, positive) * (-1 / np.pi)
     oo[np.diag_indices(n)] += d[1:] / (2 * np.pi)
-    return EvenOddFlexibility(ee, oo, top[:, n + 1:] * (-1 / np.pi))
+    return EvenOddFlexibility(ee, oo, (even.T @ coupled) * (-1 / np.pi))
 
 
 def _contact_force(theta: EvenOddFlexibility, wheel: Wheel, omega_pass: float, n: int):
@@ -417,17 +428,8 @@ def _contact_force(theta: EvenOddFlexibility, wheel: Wheel, omega_pass: float, n
     y = np.zeros(n)
     if omega_pass == 0:
         return x, y
-    diag = 1 / wheel.contact_stiffness - 1 / (wheel.wheel_mass * (np.arange(1, n + 1) * omega_pass) ** 2)
-    c = theta.coupling
-    phi = np.empty((2 * n, 2 * n))
-    phi[:n, :n] = theta.even[1:, 1:]
-    phi[:n, n:] = -c[1:]
-    phi[n:, :n] = c[1:].T
-    phi[n:, n:] = theta.odd
-    phi[np.diag_indices(2 * n)] += np.concatenate([diag, diag])
-    rhs = -wheel.wheel_load * np.concatenate([theta.even[1:, 0], c[0]])
-    sol = np.linalg.solve(phi, rhs)
-    x[1:], y[:] = sol[:n], sol[n:]
+    kernels.contact_force(theta.even, theta.odd, theta.coupling, omega_pass, wheel.contact_stiffness,
+                          wheel.wheel_mass, wheel.wheel_load, x, y)
     return x, y
 
 
@@ -494,7 +496,7 @@ _WORK = threading.local()
 
 
 def _workspace(nodes, n):
-    """Scratch arrays E, O (nodes x N+1, N), [Re(w s) E, Im(w s) O] and Re(w s) O (nodes x 2N+1, N).
+    """Scratch arrays E, O, sqrt(abs(Re(w s))) E and O, Im(w s) O (nodes x N+1, N, N+1, N, N).
 
     Views of one array of this thread, reused across solves: freshly mapped
     memory costs a page fault per 4 KiB, more than the arithmetic here.
@@ -504,7 +506,7 @@ def _workspace(nodes, n):
     if work is None or work.size < size:
         work = _WORK.array = np.empty(max(size, 2 * getattr(work, "size", 0)))
     out, start = [], 0
-    for cols in (n + 1, n, 2 * n + 1, n):
+    for cols in (n + 1, n, n + 1, n, n):
         out.append(work[start:start + nodes * cols].reshape(nodes, cols))
         start += nodes * cols
     return out
@@ -517,13 +519,15 @@ def _solve(track, wheel, v, beam, numerics):
     ls = track.sleeper_spacing
     poles = rail_poles(track, beam, v, zones) if numerics.breakpoints else None
     xi, wk, wg = xi_grid(ls, zones, numerics.panels_per_zone, numerics.tail_panels, poles)
-    g, h = support_parts(track, v * xi)
-    g /= ls
-    even, odd, scaled, scaled_odd = _workspace(xi.size, n)
+    g, h = np.empty(xi.size, dtype=complex), np.empty(xi.size, dtype=complex)
+    kernels.support_arrays(xi, v, track.pad_stiffness, track.pad_damping, track.ballast_stiffness,
+                           track.ballast_damping, track.sleeper_mass, ls, g, h)
+    even, odd, root_even, root_odd, coupled = _workspace(xi.size, n)
     denominator, diagonal = np.empty(xi.size, dtype=complex), np.empty(n + 1)
-    kernels.node_arrays(xi, v, wk, g, ls, n, track.bending_stiffness, track.shear_stiffness, track.mass_per_length,
-                        track.rotary_inertia, beam == "euler", even, odd, scaled, scaled_odd, denominator, diagonal)
-    theta = _theta(even, odd, scaled, scaled_odd, diagonal)
+    positive = kernels.node_arrays(xi, v, wk, g, ls, n, track.bending_stiffness, track.shear_stiffness,
+                                   track.mass_per_length, track.rotary_inertia, beam == "euler", even, odd,
+                                   root_even, root_odd, coupled, denominator, diagonal)
+    theta = _theta(even, odd, root_even, root_odd, coupled, positive, diagonal)
     x, y = _contact_force(theta, wheel, v * 2 * np.pi / ls, n)
     keep = np.arange(n + 1) <= (3 * n) // 4
     q = np.empty(xi.size, dtype=complex)
