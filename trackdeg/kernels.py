@@ -222,6 +222,19 @@ def support_arrays(xi, speed, pad_stiffness, pad_damping, ballast_stiffness, bal
 
 
 @njit(cache=True, error_model="numpy")
+def finish_symmetric(block, scale, shift):
+    """block <- scale * block + diag(shift), its lower triangle from its upper one (in place; BLAS syrk
+    fills only the upper triangle)."""
+    n = block.shape[0]
+    for r in range(n):
+        block[r, r] = scale * block[r, r] + shift[r]
+        for c in range(r + 1, n):
+            value = scale * block[r, c]
+            block[r, c] = value
+            block[c, r] = value
+
+
+@njit(cache=True, error_model="numpy")
 def contact_force(even, odd, coupling, omega_pass, contact_stiffness, wheel_mass, load, x, y):
     """Solve eqs (36)-(41) in the even/odd basis (moving._contact_force) into ``x`` (N_t + 1) and ``y`` (N_t).
 

@@ -385,13 +385,14 @@ class EvenOddFlexibility:
         return _from_even_odd(b, n)
 
 
-def _symmetric_product(rows, positive):
-    """R_+^T R_+ - R_-^T R_-, R_+ = rows[:positive], R_- = rows[positive:] (two BLAS syrk, half the flops of gemm)."""
+def _symmetric_product(rows, positive, shift):
+    """-(R_+^T R_+ - R_-^T R_-) / pi + diag(shift), R_+ = rows[:positive], R_- = rows[positive:]
+    (two BLAS syrk: half the flops of a gemm)."""
     out = blas.dsyrk(1.0, rows[:positive].T)
     if positive < rows.shape[0]:
         out = blas.dsyrk(-1.0, rows[positive:].T, beta=1.0, c=out, overwrite_c=True)
-    upper = np.triu(out, 1)
-    return np.triu(out) + upper.T
+    kernels.finish_symmetric(out, -1 / np.pi, shift)
+    return out
 
 
 def _theta(even, odd, root_even, root_odd, coupled, positive, diagonal) -> EvenOddFlexibility:
@@ -406,13 +407,11 @@ def _theta(even, odd, root_even, root_odd, coupled, positive, diagonal) -> EvenO
     sqrt(abs(Re(w s))) E and O, the first ``positive`` rows those with Re(w s) >= 0)
     and E^T Im(w s) O (the imaginary part, even-odd; ``coupled`` is Im(w s) O).
     """
-    n = odd.shape[1]
     d = np.sqrt(2) * diagonal  # sum of w (a_j + a_-j)
     d[0] = 2 * diagonal[0]
-    ee = _symmetric_product(root_even, positive) * (-1 / np.pi)
-    ee[np.diag_indices(n + 1)] += d / (2 * np.pi)
-    oo = _symmetric_product(root_odd, positive) * (-1 / np.pi)
-    oo[np.diag_indices(n)] += d[1:] / (2 * np.pi)
+    d /= 2 * np.pi
+    ee = _symmetric_product(root_even, positive, d)
+    oo = _symmetric_product(root_odd, positive, d[1:])
     return EvenOddFlexibility(ee, oo, (even.T @ coupled) * (-1 / np.pi))
 
 
