@@ -160,13 +160,13 @@ def node_arrays(xi, speed, weights, g, ls, n, ei, kag, rho_a, rho_i, euler, even
 
 
 @njit(cache=True, error_model="numpy")
-def deflection_and_energy(even, odd, x, y, keep, denominator, transfer, xi, wk, wg, q):
+def deflection_and_energy(even, odd, x, y, kept, denominator, transfer, xi, wk, wg, q):
     """q(xi) and the E_b/c_b integrals, one pass over the nodes.
 
     ``x`` and ``y`` are the contact force in the even/odd basis, F'_e = x and
     F'_o = j y (real x, y; the force is real in time), so that
-    sum_m a_m F_m = E x + j O y. ``keep`` (N_t + 1 booleans) marks the
-    harmonics kept for the harmonics error estimate.
+    sum_m a_m F_m = E x + j O y. The harmonics abs(m) <= ``kept`` are those kept
+    for the harmonics error estimate.
 
     ``q`` (complex, one per node) is filled with (sum_m a_m F_m) / denominator [m^2/s].
 
@@ -177,20 +177,17 @@ def deflection_and_energy(even, odd, x, y, keep, denominator, transfer, xi, wk, 
         and by Kronrod with only the kept harmonics [m^2/s^2 rad/m].
     """
     nodes, n1 = even.shape
-    kronrod = gauss = kept = 0.0
+    kronrod = gauss = kept_integral = 0.0
     for i in range(nodes):
-        re = even[i, 0] * x[0]
-        im = 0.0
-        re_k = re if keep[0] else 0.0
+        re_k = even[i, 0] * x[0]
         im_k = 0.0
-        for j in range(1, n1):
-            pe = even[i, j] * x[j]
-            po = odd[i, j - 1] * y[j - 1]
-            re += pe
-            im += po
-            if keep[j]:
-                re_k += pe
-                im_k += po
+        for j in range(1, kept + 1):  # the kept harmonics, then the rest: branch-free, so that it vectorises
+            re_k += even[i, j] * x[j]
+            im_k += odd[i, j - 1] * y[j - 1]
+        re, im = re_k, im_k
+        for j in range(kept + 1, n1):
+            re += even[i, j] * x[j]
+            im += odd[i, j - 1] * y[j - 1]
         qi = complex(re, im) / denominator[i]
         qk = complex(re_k, im_k) / denominator[i]
         q[i] = qi
@@ -200,8 +197,8 @@ def deflection_and_energy(even, odd, x, y, keep, denominator, transfer, xi, wk, 
         dens = x2 * (hq.real * hq.real + hq.imag * hq.imag)
         kronrod += wk[i] * dens
         gauss += wg[i] * dens
-        kept += wk[i] * x2 * (hk.real * hk.real + hk.imag * hk.imag)
-    return kronrod, gauss, kept
+        kept_integral += wk[i] * x2 * (hk.real * hk.real + hk.imag * hk.imag)
+    return kronrod, gauss, kept_integral
 
 
 @njit(cache=True, error_model="numpy")

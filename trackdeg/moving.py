@@ -434,9 +434,8 @@ def _solve(track, wheel, v, beam, numerics):
                                    root_even, root_odd, coupled, denominator, diagonal)
     theta = _theta(even, odd, root_even, root_odd, coupled, positive, diagonal)
     x, y = _contact_force(theta, wheel, v * 2 * np.pi / ls, n)
-    keep = np.arange(n + 1) <= (3 * n) // 4
     q = np.empty(xi.size, dtype=complex)
-    kronrod, gauss, kept = kernels.deflection_and_energy(even, odd, x, y, keep, denominator, h, xi, wk, wg, q)
+    kronrod, gauss, kept = kernels.deflection_and_energy(even, odd, x, y, (3 * n) // 4, denominator, h, xi, wk, wg, q)
     estimates = _error_estimates(kronrod, gauss, kept) if v else {}
     return Solution(track, wheel, v, beam, numerics, m, _harmonics(x, y), _harmonics(*theta.apply(x, y)),
                     theta, xi, wk, q, estimates, gauss_weights=wg, support_force_factor=g, transfer=h)
