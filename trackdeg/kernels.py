@@ -202,6 +202,43 @@ def deflection_and_energy(even, odd, x, y, kept, denominator, transfer, xi, wk, 
 
 
 @njit(cache=True, error_model="numpy")
+def _complex_harmonics(x, y, out):
+    """c_m, m = -N..N, into ``out`` from c'_e = x, c'_o = j y (moving._harmonics)."""
+    n = y.size
+    out[n] = x[0]
+    for j in range(1, n + 1):
+        half = complex(x[j], y[j - 1]) * SQRT_HALF
+        out[n + j] = half
+        out[n - j] = half.conjugate()
+
+
+@njit(cache=True, error_model="numpy")
+def force_and_deflection(even, odd, coupling, x, y, force, deflection):
+    """The contact force F_m [N] and the rail deflection under the wheel u_m = (Theta F)_m [m] (eq 33 at
+    x = vt), m = -N..N, into ``force`` and ``deflection``, from F'_e = x, F'_o = j y and the even/odd blocks
+    of Theta (moving.EvenOddFlexibility.apply)."""
+    n = odd.shape[0]
+    _complex_harmonics(x, y, force)
+    ue = np.empty(n + 1)
+    w = np.empty(n)
+    for r in range(n + 1):
+        total = 0.0
+        for c in range(n + 1):
+            total += even[r, c] * x[c]
+        for c in range(n):
+            total -= coupling[r, c] * y[c]
+        ue[r] = total
+    for r in range(n):
+        total = 0.0
+        for c in range(n + 1):
+            total += coupling[c, r] * x[c]
+        for c in range(n):
+            total += odd[r, c] * y[c]
+        w[r] = total
+    _complex_harmonics(ue, w, deflection)
+
+
+@njit(cache=True, error_model="numpy")
 def support_arrays(xi, speed, pad_stiffness, pad_damping, ballast_stiffness, ballast_damping, sleeper_mass, ls,
                    g, h):
     """G(omega)/l_s [N/m^2] and H_s(omega) [1] at omega = v xi into ``g`` and ``h`` (supports.support_parts).

@@ -437,5 +437,7 @@ def _solve(track, wheel, v, beam, numerics):
     q = np.empty(xi.size, dtype=complex)
     kronrod, gauss, kept = kernels.deflection_and_energy(even, odd, x, y, (3 * n) // 4, denominator, h, xi, wk, wg, q)
     estimates = _error_estimates(kronrod, gauss, kept) if v else {}
-    return Solution(track, wheel, v, beam, numerics, m, _harmonics(x, y), _harmonics(*theta.apply(x, y)),
-                    theta, xi, wk, q, estimates, gauss_weights=wg, support_force_factor=g, transfer=h)
+    force, deflection = np.empty(2 * n + 1, dtype=complex), np.empty(2 * n + 1, dtype=complex)
+    kernels.force_and_deflection(theta.even, theta.odd, theta.coupling, x, y, force, deflection)
+    return Solution(track, wheel, v, beam, numerics, m, force, deflection, theta, xi, wk, q, estimates,
+                    gauss_weights=wg, support_force_factor=g, transfer=h)
