@@ -241,7 +241,8 @@ def force_and_deflection(even, odd, coupling, x, y, force, deflection):
 @njit(cache=True, error_model="numpy")
 def support_arrays(xi, speed, pad_stiffness, pad_damping, ballast_stiffness, ballast_damping, sleeper_mass, ls,
                    g, h):
-    """G(omega)/l_s [N/m^2] and H_s(omega) [1] at omega = v xi into ``g`` and ``h`` (supports.support_parts).
+    """G(omega)/l_s [N/m^2] and H_s(omega) [1] at omega = v xi into ``g`` and ``h`` (as supports.support_stiffness
+    and supports.sleeper_transfer).
 
     (k_p + j omega c_p)(-omega^2 M_s + j omega c_b + k_b) / (-omega^2 M_s + j omega (c_p + c_b) + k_p + k_b)
     per l_s, and the sleeper transfer (k_p + j omega c_p) / (the same denominator), eqs (19), (22).

@@ -65,10 +65,3 @@ def sleeper_transfer(track: Track, omega):
     """
     pad, ballast, sleeper = _parts(track, omega)
     return pad / (sleeper + pad + ballast)
-
-
-def support_parts(track: Track, omega):
-    """(support stiffness G [N/m], sleeper transfer H_s [1]) together (eqs 19, 22)."""
-    pad, ballast, sleeper = _parts(track, omega)
-    transfer = pad / (sleeper + pad + ballast)
-    return transfer * (sleeper + ballast), transfer
