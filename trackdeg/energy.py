@@ -57,6 +57,8 @@ def energy_per_unit_damping(solution: Solution) -> float:
     Sadri & Steenbergen (2018), Section 2.2.1, eqs (42)-(43).
     https://doi.org/10.1016/j.jsv.2018.01.029
     """
+    if solution.dissipation_integral is not None:  # the solver's own pass over the nodes
+        return solution.speed / np.pi * solution.dissipation_integral
     return _integral(solution, _transfer(solution))
 
 

@@ -138,6 +138,9 @@ class Solution:
         g = G(omega)/l_s at the nodes, N/m^2 (eqs 22, 30).
     transfer : ndarray of complex
         Sleeper transfer H_s(omega) at the nodes, 1 (eq 19).
+    dissipation_integral : float or None
+        int xi^2 abs(H_s q)^2 d(xi) by the Kronrod weights, m^4/s^2 rad/m, from the solver's pass over the
+        nodes: E_b/c_b = (v / pi) times it (eq 43, :func:`trackdeg.energy_per_unit_damping`).
     """
 
     track: Track
@@ -156,6 +159,7 @@ class Solution:
     gauss_weights: np.ndarray | None = None
     support_force_factor: np.ndarray | None = dataclasses.field(default=None, repr=False)
     transfer: np.ndarray | None = dataclasses.field(default=None, repr=False)
+    dissipation_integral: float | None = None
 
     @property
     def flexibility(self) -> np.ndarray:
@@ -440,4 +444,4 @@ def _solve(track, wheel, v, beam, numerics):
     force, deflection = np.empty(2 * n + 1, dtype=complex), np.empty(2 * n + 1, dtype=complex)
     kernels.force_and_deflection(theta.even, theta.odd, theta.coupling, x, y, force, deflection)
     return Solution(track, wheel, v, beam, numerics, m, force, deflection, theta, xi, wk, q, estimates,
-                    gauss_weights=wg, support_force_factor=g, transfer=h)
+                    gauss_weights=wg, support_force_factor=g, transfer=h, dissipation_integral=kronrod)
