@@ -74,8 +74,8 @@ def floquet_sums(xi, omega, ls, ei, kag, rho_a, rho_i, euler, out):
 
 
 @njit(cache=True, error_model="numpy")
-def node_arrays(xi, speed, weights, g, ls, n, ei, kag, rho_a, rho_i, euler, even, odd, scaled, scaled_odd,
-                denominator, diagonal):
+def node_arrays(xi, speed, weights, g, ls, n, ei, kag, rho_a, rho_i, euler, even, odd, root_even, root_odd,
+                coupled, denominator, diagonal):
     """Everything the Theta products need, one pass over the nodes.
 
     Parameters
@@ -96,17 +96,24 @@ def node_arrays(xi, speed, weights, g, ls, n, ei, kag, rho_a, rho_i, euler, even
         Euler-Bernoulli rail (else Timoshenko).
     even, odd : ndarray, (nodes, N_t + 1) and (nodes, N_t)
         Filled with E_j and O_j [m/N].
-    scaled : ndarray, (nodes, 2 N_t + 1)
-        Filled with [Re(w s) E, Im(w s) O], s = g / (1 + g sum_p a_p).
-    scaled_odd : ndarray, (nodes, N_t)
-        Filled with Re(w s) O.
+    root_even, root_odd : ndarray, (nodes, N_t + 1) and (nodes, N_t)
+        Filled with sqrt(abs(Re(w s))) E and sqrt(abs(Re(w s))) O, s = g / (1 + g sum_p a_p): the
+        rows with Re(w s) >= 0 first, in node order, then the others in reverse node order, so that
+        E^T Re(w s) E is the difference of two symmetric rank-k products (BLAS syrk).
+    coupled : ndarray, (nodes, N_t)
+        Filled with Im(w s) O.
     denominator : ndarray of complex, (nodes,)
         Filled with 1 + g sum_p a_p (the Floquet sum over all harmonics).
     diagonal : ndarray, (N_t + 1,)
         Filled with sum_nodes w E_j [m/N rad/m].
 
+    Returns
+    -------
+    int
+        The number of rows with Re(w s) >= 0.
+
     Every kernel called by the solver fills arrays it is given and returns at most
-    floats: boxing a new array calls back into Python, where a Ctrl-C would
+    numbers: boxing a new array calls back into Python, where a Ctrl-C would
     surface as a SystemError instead of a KeyboardInterrupt.
     """
     nodes = xi.size
@@ -114,6 +121,7 @@ def node_arrays(xi, speed, weights, g, ls, n, ei, kag, rho_a, rho_i, euler, even
     diagonal[:] = 0.0
     ap = np.empty(n + 1)
     am = np.empty(n + 1)
+    positive, negative = 0, nodes - 1
     for i in range(nodes):
         x = xi[i]
         omega = speed * x
@@ -121,7 +129,14 @@ def node_arrays(xi, speed, weights, g, ls, n, ei, kag, rho_a, rho_i, euler, even
         den = 1 + g[i] * floquet_term(x, omega, ls, ei, kag, rho_a, rho_i, euler)
         denominator[i] = den
         c = weights[i] * g[i] / den
-        cr, ci = c.real, c.imag
+        ci = c.imag
+        root = math.sqrt(abs(c.real))
+        if c.real >= 0:
+            row = positive
+            positive += 1
+        else:
+            row = negative
+            negative -= 1
         w = weights[i]
         for j in range(n + 1):  # branch-free, so that it vectorises
             kp = j * zone - x
@@ -130,27 +145,28 @@ def node_arrays(xi, speed, weights, g, ls, n, ei, kag, rho_a, rho_i, euler, even
             ap[j] = (e * up + d) / ((c2 * up + c1) * up + c0)
             am[j] = (e * um + d) / ((c2 * um + c1) * um + c0)
         even[i, 0] = ap[0]
-        scaled[i, 0] = cr * ap[0]
+        root_even[row, 0] = root * ap[0]
         diagonal[0] += w * ap[0]
         for j in range(1, n + 1):
             ev = (ap[j] + am[j]) * SQRT_HALF
             od = (ap[j] - am[j]) * SQRT_HALF
             even[i, j] = ev
             odd[i, j - 1] = od
-            scaled[i, j] = cr * ev
-            scaled[i, n + j] = ci * od
-            scaled_odd[i, j - 1] = cr * od
+            root_even[row, j] = root * ev
+            root_odd[row, j - 1] = root * od
+            coupled[i, j - 1] = ci * od
             diagonal[j] += w * ev
+    return positive
 
 
 @njit(cache=True, error_model="numpy")
-def deflection_and_energy(even, odd, x, y, keep, denominator, transfer, xi, wk, wg, q):
+def deflection_and_energy(even, odd, x, y, kept, denominator, transfer, xi, wk, wg, q):
     """q(xi) and the E_b/c_b integrals, one pass over the nodes.
 
     ``x`` and ``y`` are the contact force in the even/odd basis, F'_e = x and
     F'_o = j y (real x, y; the force is real in time), so that
-    sum_m a_m F_m = E x + j O y. ``keep`` (N_t + 1 booleans) marks the
-    harmonics kept for the harmonics error estimate.
+    sum_m a_m F_m = E x + j O y. The harmonics abs(m) <= ``kept`` are those kept
+    for the harmonics error estimate.
 
     ``q`` (complex, one per node) is filled with (sum_m a_m F_m) / denominator [m^2/s].
 
@@ -161,20 +177,17 @@ def deflection_and_energy(even, odd, x, y, keep, denominator, transfer, xi, wk, 
         and by Kronrod with only the kept harmonics [m^2/s^2 rad/m].
     """
     nodes, n1 = even.shape
-    kronrod = gauss = kept = 0.0
+    kronrod = gauss = kept_integral = 0.0
     for i in range(nodes):
-        re = even[i, 0] * x[0]
-        im = 0.0
-        re_k = re if keep[0] else 0.0
+        re_k = even[i, 0] * x[0]
         im_k = 0.0
-        for j in range(1, n1):
-            pe = even[i, j] * x[j]
-            po = odd[i, j - 1] * y[j - 1]
-            re += pe
-            im += po
-            if keep[j]:
-                re_k += pe
-                im_k += po
+        for j in range(1, kept + 1):  # the kept harmonics, then the rest: branch-free, so that it vectorises
+            re_k += even[i, j] * x[j]
+            im_k += odd[i, j - 1] * y[j - 1]
+        re, im = re_k, im_k
+        for j in range(kept + 1, n1):
+            re += even[i, j] * x[j]
+            im += odd[i, j - 1] * y[j - 1]
         qi = complex(re, im) / denominator[i]
         qk = complex(re_k, im_k) / denominator[i]
         q[i] = qi
@@ -184,8 +197,105 @@ def deflection_and_energy(even, odd, x, y, keep, denominator, transfer, xi, wk, 
         dens = x2 * (hq.real * hq.real + hq.imag * hq.imag)
         kronrod += wk[i] * dens
         gauss += wg[i] * dens
-        kept += wk[i] * x2 * (hk.real * hk.real + hk.imag * hk.imag)
-    return kronrod, gauss, kept
+        kept_integral += wk[i] * x2 * (hk.real * hk.real + hk.imag * hk.imag)
+    return kronrod, gauss, kept_integral
+
+
+@njit(cache=True, error_model="numpy")
+def _complex_harmonics(x, y, out):
+    """c_m, m = -N..N, into ``out`` from c'_e = x, c'_o = j y (moving._harmonics)."""
+    n = y.size
+    out[n] = x[0]
+    for j in range(1, n + 1):
+        half = complex(x[j], y[j - 1]) * SQRT_HALF
+        out[n + j] = half
+        out[n - j] = half.conjugate()
+
+
+@njit(cache=True, error_model="numpy")
+def force_and_deflection(even, odd, coupling, x, y, force, deflection):
+    """The contact force F_m [N] and the rail deflection under the wheel u_m = (Theta F)_m [m] (eq 33 at
+    x = vt), m = -N..N, into ``force`` and ``deflection``, from F'_e = x, F'_o = j y and the even/odd blocks
+    of Theta (moving.EvenOddFlexibility.apply)."""
+    n = odd.shape[0]
+    _complex_harmonics(x, y, force)
+    ue = np.empty(n + 1)
+    w = np.empty(n)
+    for r in range(n + 1):
+        total = 0.0
+        for c in range(n + 1):
+            total += even[r, c] * x[c]
+        for c in range(n):
+            total -= coupling[r, c] * y[c]
+        ue[r] = total
+    for r in range(n):
+        total = 0.0
+        for c in range(n + 1):
+            total += coupling[c, r] * x[c]
+        for c in range(n):
+            total += odd[r, c] * y[c]
+        w[r] = total
+    _complex_harmonics(ue, w, deflection)
+
+
+@njit(cache=True, error_model="numpy")
+def support_arrays(xi, speed, pad_stiffness, pad_damping, ballast_stiffness, ballast_damping, sleeper_mass, ls,
+                   g, h):
+    """G(omega)/l_s [N/m^2] and H_s(omega) [1] at omega = v xi into ``g`` and ``h`` (as supports.support_stiffness
+    and supports.sleeper_transfer).
+
+    (k_p + j omega c_p)(-omega^2 M_s + j omega c_b + k_b) / (-omega^2 M_s + j omega (c_p + c_b) + k_p + k_b)
+    per l_s, and the sleeper transfer (k_p + j omega c_p) / (the same denominator), eqs (19), (22).
+    """
+    for i in range(xi.size):
+        w = speed * xi[i]
+        pad = complex(pad_stiffness, w * pad_damping)
+        rest = complex(ballast_stiffness - w * w * sleeper_mass, w * ballast_damping)
+        transfer = pad / (pad + rest)
+        h[i] = transfer
+        g[i] = transfer * rest / ls
+
+
+@njit(cache=True, error_model="numpy")
+def finish_symmetric(block, scale, shift):
+    """block <- scale * block + diag(shift), its lower triangle from its upper one (in place; BLAS syrk
+    fills only the upper triangle)."""
+    n = block.shape[0]
+    for r in range(n):
+        block[r, r] = scale * block[r, r] + shift[r]
+        for c in range(r + 1, n):
+            value = scale * block[r, c]
+            block[r, c] = value
+            block[c, r] = value
+
+
+@njit(cache=True, error_model="numpy")
+def contact_force(even, odd, coupling, omega_pass, contact_stiffness, wheel_mass, load, x, y):
+    """Solve eqs (36)-(41) in the even/odd basis (moving._contact_force) into ``x`` (N_t + 1) and ``y`` (N_t).
+
+    [[Theta_ee + D, -C], [C^T, Theta_oo + D]] [x; y] = -Q [Theta_ee[:, 0]; C[0]] over the rows and
+    columns j = 1..N_t, D = diag(1/k_H - 1/(m_w (j Omega)^2)); x_0 = Q.
+    """
+    n = odd.shape[0]
+    phi = np.empty((2 * n, 2 * n))
+    rhs = np.empty(2 * n)
+    for r in range(n):
+        for c in range(n):
+            phi[r, c] = even[r + 1, c + 1]
+            phi[r, n + c] = -coupling[r + 1, c]
+            phi[n + r, c] = coupling[c + 1, r]
+            phi[n + r, n + c] = odd[r, c]
+        jw = (r + 1) * omega_pass
+        d = 1 / contact_stiffness - 1 / (wheel_mass * jw * jw)
+        phi[r, r] += d
+        phi[n + r, n + r] += d
+        rhs[r] = -load * even[r + 1, 0]
+        rhs[n + r] = -load * coupling[0, r]
+    sol = np.linalg.solve(phi, rhs)
+    x[0] = load
+    for r in range(n):
+        x[r + 1] = sol[r]
+        y[r] = sol[n + r]
 
 
 @njit(cache=True, error_model="numpy")
