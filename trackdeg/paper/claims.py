@@ -245,10 +245,11 @@ def trend_table(oat, negligible: float = 0.1, trends=TRENDS):
             verdict = assess(Claim(name, "", quote, "", "holds"), share >= required and effect >= negligible)
         at = int(spread.sel(parameter=name).argmax("speed"))
         rows.append({"parameter": name, "paper": quote,
-                     "share of speeds where E rises": float((ms.trend(moving, name) > 0).mean()),
-                     "max Δ/Δ_kb (80, 140, 250 km/h)": effect,
-                     "max spread / nominal": float(spread.sel(parameter=name).max()),
-                     "at (km/h)": float(spread.speed_kmh[at]), "verdict": verdict})
+                     "share of the speeds at which E rises with the parameter": float(
+                         (ms.trend(moving, name) > 0).mean()),
+                     "largest Δ/Δ_kb at 80, 140, 250 km/h": effect,
+                     "largest spread (max − min over the levels) / nominal": float(spread.sel(parameter=name).max()),
+                     "speed of the largest spread (km/h)": float(spread.speed_kmh[at]), "verdict": verdict})
     return sentence_table(pd.DataFrame(rows).set_index("parameter"))
 
 
