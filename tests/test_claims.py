@@ -312,7 +312,7 @@ def test_factor_table_in_engineering_units_explains_the_rail_factor():
     assert tables.short_label("rail_profile") == "rail profile"
     # table headers are plain text: the upright subscript and the backslashes go
     assert [tables.short_symbol(p) for p in ("ballast_stiffness", "mass_per_length", "rail_profile")] == [
-        "k_b", "rho A", "rail profile"]
+        "k_b", "ρ A", "rail profile"]
 
 
 def _verdicts(page_rows):

@@ -23,7 +23,6 @@ import datetime as _dt
 import json
 import numbers
 import os
-import re
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
@@ -78,16 +77,6 @@ def _attr_value(value: Any) -> Any:
     return str(value)
 
 
-_GREEK = {"rho": "ρ", "kappa": "κ", "nu": "ν", "psi": "ψ", "omega": "ω"}
-
-
-def _plain_symbol(symbol: str) -> str:
-    """A LaTeX symbol as plain text: ``k_\\mathrm{p}`` -> ``k_p``, ``\\rho A`` -> ``ρ A``."""
-    text = re.sub(r"\\mathrm\{([^}]*)\}", r"\1", symbol)
-    text = re.sub(r"\\([a-z]+)", lambda m: _GREEK.get(m.group(1), m.group(1)), text)
-    return text.replace("{", "").replace("}", "")
-
-
 def track_label(track, wheel=None) -> str:
     """The track's name, followed by every parameter in which it (and ``wheel``) differs from the nominal.
 
@@ -119,7 +108,7 @@ def track_label(track, wheel=None) -> str:
             info = PARAMETERS[name]
             unit = info.display_units or info.units
             unit = "" if unit in ("1", "–", "") else f" {unit}"
-            changed.append(f"{_plain_symbol(info.symbol)} = {info.display(value):.4g}{unit}")
+            changed.append(f"{info.plain_symbol} = {info.display(value):.4g}{unit}")
     return ", ".join([track.name, *changed])
 
 

@@ -64,7 +64,7 @@ class ParameterInfo:
 
     @property
     def plain_symbol(self) -> str:
-        """The symbol as plain text, for NetCDF long names and table headers: ``"k_p"``, ``"rho A"``."""
+        """The symbol as plain text, for NetCDF long names and table headers: ``"k_p"``, ``"ρ A"``."""
         return plain_symbol(self.symbol)
 
     def label(self) -> str:
@@ -103,9 +103,14 @@ class ParameterInfo:
         return x
 
 
+_GREEK = {"rho": "ρ", "kappa": "κ", "nu": "ν", "psi": "ψ", "omega": "ω"}
+
+
 def plain_symbol(latex: str) -> str:
-    r"""A LaTeX symbol as plain text: ``$k_\mathrm{p}$`` -> ``k_p``, ``\rho A`` -> ``rho A``."""
-    return re.sub(r"\\mathrm\{(.*?)\}", r"\1", latex.strip("$")).replace("\\", "")
+    r"""A LaTeX symbol as plain text: ``$k_\mathrm{p}$`` -> ``k_p``, ``\rho A`` -> ``ρ A``."""
+    text = re.sub(r"\\mathrm\{([^}]*)\}", r"\1", latex.strip("$"))
+    text = re.sub(r"\\([a-zA-Z]+)", lambda m: _GREEK.get(m.group(1), m.group(1)), text)
+    return text.replace("{", "").replace("}", "")
 
 
 def field_info(units: str, long_name: str, symbol: str, plausible: tuple[float, float], *,

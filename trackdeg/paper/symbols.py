@@ -144,7 +144,7 @@ def display(name: str, value: float) -> float:
 
 
 def short_symbol(name: str) -> str:
-    """Plain-text symbol of a parameter for table headers: "k_b", "rho A", "rail profile"."""
+    """Plain-text symbol of a parameter for table headers: "k_b", "ρ A", "rail profile"."""
     return plain_symbol(SYMBOLS[name][0] if name in SYMBOLS else name)
 
 
