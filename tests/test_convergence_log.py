@@ -18,9 +18,9 @@ def test_log_records_every_convergence_warning_and_words_them(monkeypatch):
     finally:
         log.stop()
     assert shown == ["something else"], "other warnings are shown as before"
-    assert len(log.messages) == 2 and "max_harmonics" in log.messages[0]
-    report = log.report()
-    assert report.startswith("Other warnings") and "(2 times)" in report
+    (row,) = log.table()  # the two solves' shortfalls in one row, with the truncation to raise
+    assert row["cases over tolerance"] == 2 and row["to converge, raise"] == "Numerics.max_harmonics"
+    assert row["worst case"] == "1.8 km/h" and "| $E_b/c_b$ | 2 |" in log.report()
 
 
 def test_empty_log_says_every_result_converged():
@@ -29,7 +29,7 @@ def test_empty_log_says_every_result_converged():
         td.solve(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, 140 / 3.6)
     finally:
         log.stop()
-    assert log.messages == [] and log.report().startswith("No solve and no sweep")
+    assert log.messages == log.shortfalls == [] and log.report().startswith("No solve and no sweep")
 
 
 def test_stopped_log_shows_warnings_again():
@@ -37,7 +37,7 @@ def test_stopped_log_shows_warnings_again():
     log.stop()
     with pytest.warns(td.ConvergenceWarning):
         td.solve(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, 0.5)
-    assert log.messages == []
+    assert log.messages == log.shortfalls == []
 
 
 def test_sweep_shortfalls_are_tabulated_with_their_worst_case():

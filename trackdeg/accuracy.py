@@ -43,6 +43,7 @@ from .moving import (
     harmonics_advice,
     solve_quietly,
 )
+from .numerics import Shortfall, warn_shortfalls  # noqa: F401  (also trackdeg.accuracy's)
 from .stiffness import midspan_static_stiffness
 
 WAVEFORM_SAFETY = 2.0
@@ -64,41 +65,6 @@ OUTPUT_SYMBOLS = {"energy_per_unit_damping": "$E_b/c_b$", "ballast_energy": "$E_
                   "dynamic_stiffness_variation_1": r"$\Delta k_\mathrm{dyn,1}$",
                   "dynamic_stiffness_variation_2": r"$\Delta k_\mathrm{dyn,2}$"}
 """How a page's accuracy table names each output (:meth:`ConvergenceLog.report`)."""
-
-
-@dataclasses.dataclass(frozen=True)
-class Shortfall:
-    """An output whose error estimate exceeds its tolerance, in ``cases`` cases.
-
-    Carried by a :class:`ConvergenceWarning` (attribute ``shortfalls``) so that a page can
-    tabulate what its warnings say (:meth:`ConvergenceLog.report`).
-
-    Attributes
-    ----------
-    output : str
-        The output's name (a key of :data:`OUTPUT_SYMBOLS`).
-    largest : float
-        Its largest relative error estimate [1].
-    tolerance : float
-        The tolerance it is held to [1] (``Numerics.tolerance`` or ``waveform_tolerance``).
-    cases : int
-        Cases over the tolerance.
-    where : str
-        The case of the largest estimate, in words (speed in km/h, what differs from the design).
-    """
-
-    output: str
-    largest: float
-    tolerance: float
-    cases: int = 1
-    where: str = ""
-
-
-def warn_shortfalls(message: str, shortfalls, stacklevel: int = 2) -> None:
-    """Warn (:class:`ConvergenceWarning`) with ``message``, the warning carrying ``shortfalls``."""
-    warning = ConvergenceWarning(message)
-    warning.shortfalls = tuple(shortfalls)
-    warnings.warn(warning, stacklevel=stacklevel + 1)
 
 
 def _waveforms(solution: Solution, samples: int | None):
@@ -327,7 +293,7 @@ class ConvergenceLog:
             out.append({"result": OUTPUT_SYMBOLS.get(name, name),
                         "cases over tolerance": row["cases"],
                         "largest estimate": _percent(worst.largest), "tolerance": _percent(worst.tolerance),
-                        "worst case": worst.where or "–"})
+                        "worst case": worst.where or "–", "to converge, raise": worst.remedy or "–"})
         return out
 
     def report(self) -> str:
@@ -342,8 +308,7 @@ class ConvergenceLog:
         if rows:
             head = list(rows[0])
             parts.append("Some results on this page have an error estimate above their tolerance. The "
-                         "estimates are meant to bound the error from above (the true error is usually smaller); "
-                         "the chapter's numerics name the truncation to raise:\n\n"
+                         "estimate is the solver's measure of its truncation error, not a guaranteed bound:\n\n"
                          + "\n".join("| " + " | ".join(str(r[k]) for k in head) + " |"
                                       for r in [dict(zip(head, head)), dict.fromkeys(head, "---"), *rows]))
         if self.messages:

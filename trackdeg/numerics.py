@@ -15,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import numbers
+import re
 import warnings
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -30,6 +31,46 @@ GAUSS_KRONROD_RATIO = 10.0
 
 class ConvergenceWarning(UserWarning):
     """A truncation parameter is too small for the requested tolerance."""
+
+
+@dataclass(frozen=True)
+class Shortfall:
+    """An output whose error estimate exceeds its tolerance, in ``cases`` cases.
+
+    Carried by a :class:`ConvergenceWarning` (attribute ``shortfalls``) so that a page can
+    tabulate what its warnings say (:meth:`ConvergenceLog.report`).
+
+    Attributes
+    ----------
+    output : str
+        The output's name (a key of :data:`OUTPUT_SYMBOLS`).
+    largest : float
+        Its largest relative error estimate [1].
+    tolerance : float
+        The tolerance it is held to [1] (``Numerics.tolerance`` or ``waveform_tolerance``).
+    cases : int
+        Cases over the tolerance.
+    where : str
+        The case of the largest estimate, in words (speed in km/h, what differs from the design).
+    remedy : str
+        The truncation to raise (``"Numerics.max_harmonics"``), from the warning's message.
+    """
+
+    output: str
+    largest: float
+    tolerance: float
+    cases: int = 1
+    where: str = ""
+    remedy: str = ""
+
+
+def warn_shortfalls(message: str, shortfalls, stacklevel: int = 2) -> None:
+    """Warn (:class:`ConvergenceWarning`) with ``message``, the warning carrying ``shortfalls``."""
+    found = re.search(r"raise (Numerics\.\w+)", message)
+    remedy = found.group(1) if found else ""
+    warning = ConvergenceWarning(message)
+    warning.shortfalls = tuple(f if f.remedy else dataclasses.replace(f, remedy=remedy) for f in shortfalls)
+    warnings.warn(warning, stacklevel=stacklevel + 1)
 
 
 def _real(value) -> bool:
@@ -172,12 +213,14 @@ def convergence_messages(solution: Solution) -> list[str]:
         if value > tol:
             field = "panels_per_zone" if key == "quadrature" else harmonics_advice(solution)
             out.append(f"energy_per_unit_damping: {key} error estimate {value:.1e} exceeds tolerance {tol:g} "
-                       f"at speed {solution.speed:g} m/s (N_t = {solution.harmonic_index.size // 2}): "
-                       f"raise Numerics.{field}")
+                       f"at speed {solution.speed:g} m/s ({3.6 * solution.speed:.4g} km/h, "
+                       f"N_t = {solution.harmonic_index.size // 2}): raise Numerics.{field}")
     return out
 
 
 def check_convergence(solution: Solution) -> None:
     """Warn (ConvergenceWarning) for every error estimate of E_b/c_b above the tolerance."""
-    for message in convergence_messages(solution):
-        warnings.warn(message, ConvergenceWarning, stacklevel=3)
+    tol, where = solution.numerics.tolerance, f"{3.6 * solution.speed:.4g} km/h"
+    over = [value for value in solution.error_estimates.values() if value > tol]
+    for value, message in zip(over, convergence_messages(solution)):
+        warn_shortfalls(message, [Shortfall("energy_per_unit_damping", value, tol, where=where)], stacklevel=3)
