@@ -73,3 +73,17 @@ def test_rising_from_finds_where_the_last_fall_ends():
     assert np.isnan(words.rising_from([1, 3, 2], [10, 20, 30]))
     with pytest.raises(ValueError, match="two finite"):
         words.rising_from([1.0], [10.0])
+
+
+def test_offset_phrase_tells_rounding_from_a_one_signed_offset():
+    rail = {"kappa": 2.5, "EI": 4.0}
+    scatter = words.offset_phrase([-1.0, 1.2, -0.5, 0.8], [False, True, False, False], rail, 0.34, 0.30)
+    assert "rounding accounts for most" in scatter and "2 lie below the paper's and 2 above" in scatter
+    both = words.offset_phrase([-3.0, 3.0, -2.0, 2.5], [True] * 4, rail, 0.34, 0.30)
+    assert "of both signs" in both
+    one = words.offset_phrase([-3.0, -2.5, -3.2, -2.8, 1.0], [True] * 5, rail, 0.34, 0.30)
+    assert "offset of one sign, with a median of -2.8 %" in one and "would account for" in one
+    too_small = words.offset_phrase([-3.0, -2.5, -3.2, -2.8], [True] * 4, {"kappa": 0.2, "EI": 0.1}, 0.34, 0.3)
+    assert "neither change of the rail section accounts for it" in too_small
+    wrong_sign = words.offset_phrase([-3.0, -2.5, -3.2, -2.8], [True] * 4, {"kappa": -2.5, "EI": -3.0}, 0.34, 0.3)
+    assert "neither change" in wrong_sign

@@ -468,3 +468,45 @@ def rising_from(values, positions):
     if falls.size and falls[-1] == y.size - 2:
         return float("nan")
     return float(x[falls[-1] + 1]) if falls.size else float(x[0])
+
+
+def offset_phrase(offsets, beyond, rail_rise: dict, kappa: float, kappa_low: float) -> str:
+    """Whether the differences to a printed table are its rounding or an offset of one sign, in words.
+
+    Parameters
+    ----------
+    offsets : array_like
+        (ours − paper) / paper of each entry [%].
+    beyond : array_like of bool
+        Which entries differ by more than the rounding of their printed digits.
+    rail_rise : dict
+        Median change of the recomputed values [%] with the shear coefficient at ``kappa_low``
+        (key ``"kappa"``) and with the bending stiffness 5 % lower (key ``"EI"``).
+    kappa, kappa_low : float
+        The track's shear coefficient and the lower one tried [1].
+
+    Returns
+    -------
+    str
+        Counts of the entries below/above and beyond rounding; for an offset of one sign (at
+        least 80 % of the entries, most of them beyond rounding) whether a more flexible rail
+        section would account for its size (a change of the other sign within a factor 3).
+    """
+    x, far = np.asarray(offsets, float).ravel(), np.asarray(beyond, bool).ravel()
+    n, below, above, n_far = x.size, int((x < 0).sum()), int((x > 0).sum()), int(far.sum())
+    counts = (f"Of these {n} entries {below} lie below the paper's and {above} above it, and {n_far} differ by "
+              "more than the rounding of the paper's two printed digits (0.005 over the printed value)")
+    if n_far <= n / 2:
+        return counts + ": rounding accounts for most of the differences."
+    if max(below, above) < 0.8 * n:
+        return counts + ": the differences are larger than rounding and of both signs."
+    median = float(np.median(x))
+    fits = [k for k, r in rail_rise.items() if r * median < 0 and 1 / 3 <= abs(r / median) <= 3]
+    changes = (f"a shear coefficient of {kappa_low:g} instead of {kappa:g} changes our values by "
+               f"{rail_rise['kappa']:+.1f} %, a bending stiffness 5 % lower by {rail_rise['EI']:+.1f} % "
+               "(medians over the Table 2 speeds)")
+    verdict = ("so a slightly more flexible rail section in the paper's model would account for an offset of "
+               "this size; the paper gives too little to prove it" if fits else
+               "so neither change of the rail section accounts for it")
+    return (f"{counts}: not rounding but an offset of one sign, with a median of {median:+.1f} %. "
+            f"For comparison, {changes}, {verdict}.")
