@@ -195,21 +195,23 @@ def output_errors(solution: Solution, outputs=OUTPUTS, samples: int | None = Non
     return {k: float(out[k]) for k in outputs}
 
 
-def _over(solution: Solution, errors: dict) -> list[tuple[str, float, float]]:
-    """(output, estimate, tolerance) of each output of ``errors`` above its tolerance."""
-    nu = solution.numerics
-    tols = {name: nu.tolerance if name in ENERGY_OUTPUTS else nu.waveform_tolerance for name in errors}
-    return [(name, err, tols[name]) for name, err in errors.items() if err > tols[name]]
+def _output_shortfalls(solution: Solution, errors: dict) -> list[tuple[str, Shortfall]]:
+    """(message, :class:`Shortfall`) of each output of ``errors`` above its tolerance."""
+    nu, n, kmh = solution.numerics, solution.harmonic_index.size // 2, 3.6 * solution.speed
+    field, out = harmonics_advice(solution), []
+    for name, err in errors.items():
+        tol = nu.tolerance if name in ENERGY_OUTPUTS else nu.waveform_tolerance
+        if err > tol:
+            out.append((f"{name}: error estimate {err:.1e} exceeds tolerance {tol:g} at speed {solution.speed:g} "
+                        f"m/s ({kmh:.4g} km/h, N_t = {n}): raise Numerics.{field}",
+                        Shortfall(name, err, tol, where=f"{kmh:.4g} km/h", remedy=f"Numerics.{field.split()[0]}")))
+    return out
 
 
 def output_messages(solution: Solution, errors: dict) -> list[str]:
     """One message per output of ``errors`` whose estimate exceeds its tolerance (see :func:`check_outputs`);
     a return value, for verdicts that must not depend on capturing warnings (threads)."""
-    n = solution.harmonic_index.size // 2
-    field = harmonics_advice(solution)
-    return [f"{name}: error estimate {err:.1e} exceeds tolerance {tol:g} at speed {solution.speed:g} m/s "
-            f"({3.6 * solution.speed:.4g} km/h, N_t = {n}): raise Numerics.{field}"
-            for name, err, tol in _over(solution, errors)]
+    return [message for message, _ in _output_shortfalls(solution, errors)]
 
 
 def check_outputs(solution: Solution, errors: dict) -> None:
@@ -232,9 +234,8 @@ def check_outputs(solution: Solution, errors: dict) -> None:
     ConvergenceWarning
         For each output above its tolerance.
     """
-    where = f"{3.6 * solution.speed:.4g} km/h"
-    for (name, err, tol), message in zip(_over(solution, errors), output_messages(solution, errors)):
-        warn_shortfalls(message, [Shortfall(name, err, tol, where=where)], stacklevel=2)
+    for message, shortfall in _output_shortfalls(solution, errors):
+        warn_shortfalls(message, [shortfall], stacklevel=2)
 
 
 def _percent(x: float) -> str:

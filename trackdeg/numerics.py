@@ -15,7 +15,6 @@ from __future__ import annotations
 import dataclasses
 import math
 import numbers
-import re
 import warnings
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -66,10 +65,8 @@ class Shortfall:
 
 def warn_shortfalls(message: str, shortfalls, stacklevel: int = 2) -> None:
     """Warn (:class:`ConvergenceWarning`) with ``message``, the warning carrying ``shortfalls``."""
-    found = re.search(r"raise (Numerics\.\w+)", message)
-    remedy = found.group(1) if found else ""
     warning = ConvergenceWarning(message)
-    warning.shortfalls = tuple(f if f.remedy else dataclasses.replace(f, remedy=remedy) for f in shortfalls)
+    warning.shortfalls = tuple(shortfalls)
     warnings.warn(warning, stacklevel=stacklevel + 1)
 
 
@@ -202,25 +199,31 @@ def harmonics_advice(solution: Solution) -> str:
     return "max_frequency (or min_harmonics)"
 
 
+def convergence_shortfalls(solution: Solution) -> list[tuple[str, Shortfall]]:
+    """(message, :class:`Shortfall`) of each error estimate of E_b/c_b above the tolerance; the
+    message names the Numerics field to raise."""
+    tol, out = solution.numerics.tolerance, []
+    kmh, n = 3.6 * solution.speed, solution.harmonic_index.size // 2
+    for key, value in solution.error_estimates.items():
+        if value > tol:
+            field = "panels_per_zone" if key == "quadrature" else harmonics_advice(solution)
+            out.append((f"energy_per_unit_damping: {key} error estimate {value:.1e} exceeds tolerance {tol:g} "
+                        f"at speed {solution.speed:g} m/s ({kmh:.4g} km/h, N_t = {n}): raise Numerics.{field}",
+                        Shortfall("energy_per_unit_damping", value, tol, where=f"{kmh:.4g} km/h",
+                                  remedy=f"Numerics.{field.split()[0]}")))
+    return out
+
+
 def convergence_messages(solution: Solution) -> list[str]:
     """One message per error estimate of E_b/c_b above the tolerance, naming the Numerics field to raise.
 
     A return value, not a warning, so that cases evaluated in threads each get
     their own verdict (:func:`warnings.catch_warnings` is not thread-safe).
     """
-    tol, out = solution.numerics.tolerance, []
-    for key, value in solution.error_estimates.items():
-        if value > tol:
-            field = "panels_per_zone" if key == "quadrature" else harmonics_advice(solution)
-            out.append(f"energy_per_unit_damping: {key} error estimate {value:.1e} exceeds tolerance {tol:g} "
-                       f"at speed {solution.speed:g} m/s ({3.6 * solution.speed:.4g} km/h, "
-                       f"N_t = {solution.harmonic_index.size // 2}): raise Numerics.{field}")
-    return out
+    return [message for message, _ in convergence_shortfalls(solution)]
 
 
 def check_convergence(solution: Solution) -> None:
     """Warn (ConvergenceWarning) for every error estimate of E_b/c_b above the tolerance."""
-    tol, where = solution.numerics.tolerance, f"{3.6 * solution.speed:.4g} km/h"
-    over = [value for value in solution.error_estimates.values() if value > tol]
-    for value, message in zip(over, convergence_messages(solution)):
-        warn_shortfalls(message, [Shortfall("energy_per_unit_damping", value, tol, where=where)], stacklevel=3)
+    for message, shortfall in convergence_shortfalls(solution):
+        warn_shortfalls(message, [shortfall], stacklevel=3)

@@ -17,6 +17,7 @@ on disk as it arrives, and a rerun resumes (:mod:`~trackdeg.sweeps.store`).
 from __future__ import annotations
 
 import math
+import re
 import warnings
 
 import numpy as np
@@ -54,15 +55,17 @@ def case_words(values: xr.DataArray, plan: Plan) -> str:
     return ", ".join(parts)
 
 
-def shortfalls(ds: xr.Dataset, plan: Plan) -> list[Shortfall]:
-    """Each output of a sweep's result whose estimate exceeds its tolerance, with its worst case."""
-    nu, out = plan.numerics, []
+def shortfalls(ds: xr.Dataset, plan: Plan, first: str = "") -> list[Shortfall]:
+    """Each output of a sweep's result whose estimate exceeds its tolerance, with its worst case; the
+    truncation to raise is the one the ``first`` case's message names (the workers return text)."""
+    found = re.search(r"raise (Numerics\.\w+)", first)
+    nu, out, remedy = plan.numerics, [], found.group(1) if found else ""
     for name in (str(k) for k in ds.data_vars if str(k).startswith("error_estimate")):
         output = "energy_per_unit_damping" if name == "error_estimate" else name.removeprefix("error_estimate_")
         tol = nu.tolerance if name == "error_estimate" else nu.waveform_tolerance
         count = int((ds[name] > tol).sum())
         if count:
-            out.append(Shortfall(output, float(ds[name].max()), tol, count, case_words(ds[name], plan)))
+            out.append(Shortfall(output, float(ds[name].max()), tol, count, case_words(ds[name], plan), remedy))
     return out
 
 
@@ -264,7 +267,7 @@ class _Runner:
         ds = dataset(plan, self.flat, self.status, attrs)
         slow = int(np.sum(self.status == NOT_CONVERGED))
         if slow:
-            over = shortfalls(ds, plan)
+            over = shortfalls(ds, plan, self.convergence)
             words = "; ".join(f"{f.output} in {f.cases} (estimates up to {f.largest:.1e}, tolerance "
                               f"{f.tolerance:g}; variable {_estimate_variable(f.output)})" for f in over)
             warn_shortfalls(f"{slow} of {n} cases have an error estimate above the tolerance: {words}; "
