@@ -39,6 +39,20 @@ def test_first_order_only_and_validation():
         se.Factor("pad_stiffness", 0.0, 1e9, "log-uniform")
 
 
+def test_nested_indices_from_the_first_order_rows():
+    """The nested sample's indices, from its first-order rows only, are those of an analysis with S2 of
+    the same base points, and its S2 is left NaN. S_T is invariant under SALib's standardisation of the
+    outputs (its mean is taken over the rows analysed); S_1 is not, and moves by far less than its interval."""
+    ds, y = se.sobol(se.ISHIGAMI_FACTORS, se.ishigami, 256, nested=(128,), num_resamples=100)
+    half = ds.sel(base_samples=128)
+    direct = se.sobol_indices(y, se.ISHIGAMI_FACTORS, n=128, num_resamples=100)
+    for key in ("ST", "ST_conf"):
+        np.testing.assert_allclose(half[key], direct[key], rtol=1e-9)
+    for key in ("S1", "S1_conf"):
+        assert np.all(np.abs(half[key] - direct[key]) < 0.01 * direct.S1_conf)
+    assert np.all(np.isnan(half.S2)) and np.isfinite(ds.S2.sel(base_samples=256, factor="x1", factor_j="x3"))
+
+
 def test_nested_samples():
     a = se.sobol_sample(se.ISHIGAMI_FACTORS, 64, seed=3)
     b = se.sobol_sample(se.ISHIGAMI_FACTORS, 128, seed=3)

@@ -22,7 +22,7 @@ from numba import njit
 SQRT_HALF = math.sqrt(0.5)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def _lattice_sum(kappa, xi, ls):
     """sum_p 1 / ((2 pi p / l_s - xi)^2 - kappa) in closed form, m^2 (see rail.floquet_sum)."""
     if kappa > 0:
@@ -37,7 +37,7 @@ def _lattice_sum(kappa, xi, ls):
     return ls * e1 * (1 + t) / (2 * s * (e1 * e1 + 4 * t * half * half))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def _coefficients(omega, ei, kag, rho_a, rho_i, euler):
     """(e, d, c2, c1, c0) of 1/Lambda = (e u + d)/(c2 u^2 + c1 u + c0), u = k^2 (rail.operator_coefficients)."""
     w2 = omega * omega
@@ -47,7 +47,7 @@ def _coefficients(omega, ei, kag, rho_a, rho_i, euler):
     return ei, d, kag * ei, -(kag * rho_i + rho_a * ei) * w2, -rho_a * w2 * d
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def floquet_term(xi, omega, ls, ei, kag, rho_a, rho_i, euler):
     """sum_p 1/Lambda(2 pi p / l_s - xi, omega), m/N, at one node (rail.floquet_sum)."""
     e, d, c2, c1, c0 = _coefficients(omega, ei, kag, rho_a, rho_i, euler)
@@ -66,14 +66,14 @@ def floquet_term(xi, omega, ls, ei, kag, rho_a, rho_i, euler):
             - (e * k_minus + d) * _lattice_sum(k_minus, xi, ls)) / (c2 * (k_plus - k_minus))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def floquet_sums(xi, omega, ls, ei, kag, rho_a, rho_i, euler, out):
     """:func:`floquet_term` at every node into ``out`` (1-D arrays of equal length)."""
     for i in range(xi.size):
         out[i] = floquet_term(xi[i], omega[i], ls, ei, kag, rho_a, rho_i, euler)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def node_arrays(xi, speed, weights, g, ls, n, ei, kag, rho_a, rho_i, euler, even, odd, root_even, root_odd,
                 coupled, denominator, diagonal):
     """Everything the Theta products need, one pass over the nodes.
@@ -138,12 +138,15 @@ def node_arrays(xi, speed, weights, g, ls, n, ei, kag, rho_a, rho_i, euler, even
             row = negative
             negative -= 1
         w = weights[i]
-        for j in range(n + 1):  # branch-free, so that it vectorises
+        for j in range(n + 1):  # branch-free, so that it vectorises; one division for the pair
             kp = j * zone - x
             km = j * zone + x
             up, um = kp * kp, km * km
-            ap[j] = (e * up + d) / ((c2 * up + c1) * up + c0)
-            am[j] = (e * um + d) / ((c2 * um + c1) * um + c0)
+            dp = (c2 * up + c1) * up + c0
+            dm = (c2 * um + c1) * um + c0
+            inverse = 1 / (dp * dm)
+            ap[j] = (e * up + d) * dm * inverse
+            am[j] = (e * um + d) * dp * inverse
         even[i, 0] = ap[0]
         root_even[row, 0] = root * ap[0]
         diagonal[0] += w * ap[0]
@@ -159,7 +162,7 @@ def node_arrays(xi, speed, weights, g, ls, n, ei, kag, rho_a, rho_i, euler, even
     return positive
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def deflection_and_energy(even, odd, x, y, kept, denominator, transfer, xi, wk, wg, q):
     """q(xi) and the E_b/c_b integrals, one pass over the nodes.
 
@@ -201,7 +204,7 @@ def deflection_and_energy(even, odd, x, y, kept, denominator, transfer, xi, wk, 
     return kronrod, gauss, kept_integral
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def _complex_harmonics(x, y, out):
     """c_m, m = -N..N, into ``out`` from c'_e = x, c'_o = j y (moving._harmonics)."""
     n = y.size
@@ -212,7 +215,7 @@ def _complex_harmonics(x, y, out):
         out[n - j] = half.conjugate()
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def force_and_deflection(even, odd, coupling, x, y, force, deflection):
     """The contact force F_m [N] and the rail deflection under the wheel u_m = (Theta F)_m [m] (eq 33 at
     x = vt), m = -N..N, into ``force`` and ``deflection``, from F'_e = x, F'_o = j y and the even/odd blocks
@@ -238,7 +241,7 @@ def force_and_deflection(even, odd, coupling, x, y, force, deflection):
     _complex_harmonics(ue, w, deflection)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def support_arrays(xi, speed, pad_stiffness, pad_damping, ballast_stiffness, ballast_damping, sleeper_mass, ls,
                    g, h):
     """G(omega)/l_s [N/m^2] and H_s(omega) [1] at omega = v xi into ``g`` and ``h`` (as supports.support_stiffness
@@ -256,7 +259,7 @@ def support_arrays(xi, speed, pad_stiffness, pad_damping, ballast_stiffness, bal
         g[i] = transfer * rest / ls
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def finish_symmetric(block, scale, shift):
     """block <- scale * block + diag(shift), its lower triangle from its upper one (in place; BLAS syrk
     fills only the upper triangle)."""
@@ -269,7 +272,7 @@ def finish_symmetric(block, scale, shift):
             block[c, r] = value
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def contact_force(even, odd, coupling, omega_pass, contact_stiffness, wheel_mass, load, x, y):
     """Solve eqs (36)-(41) in the even/odd basis (moving._contact_force) into ``x`` (N_t + 1) and ``y`` (N_t).
 
@@ -298,7 +301,7 @@ def contact_force(even, odd, coupling, omega_pass, contact_stiffness, wheel_mass
         y[r] = sol[n + r]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def _phase_velocity(k, ei, kag, rho_i, mass, k_f):
     """omega(k)/k [m/s] of the lower branch: (Lambda_T + k_f)(EI k^2 + kAG - rho I w^2) = 0
     as a quadratic in mu = w^2, its lower root."""
@@ -310,7 +313,7 @@ def _phase_velocity(k, ei, kag, rho_i, mass, k_f):
     return math.sqrt(mu) / k
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def min_phase_velocity(ei, kag, rho_i, mass, k_f, points):
     """min over k in [1e-2, 1e3] rad/m of omega(k)/k, m/s, of the Timoshenko beam of mass
     ``mass`` [kg/m] on a smeared foundation ``k_f`` [N/m^2] (rail.critical_speed).
@@ -342,7 +345,7 @@ def min_phase_velocity(ei, kag, rho_i, mass, k_f, points):
     return min(best, f1, f2)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def rail_pole_roots(zone, zones, c2, beta, gamma, delta, euler_c, out):
     """The real roots xi in (0, zones zone) of the quartics of quadrature.rail_poles, sorted, rad/m.
 
@@ -378,7 +381,7 @@ def rail_pole_roots(zone, zones, c2, beta, gamma, delta, euler_c, out):
     return count
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def panel_nodes(edges, breakpoints, min_width, nodes, kronrod, gauss, xi, wk, wg):
     """Gauss-Kronrod nodes and weights on the panels between the union of ``edges`` and
     ``breakpoints`` (quadrature.xi_grid): an edge closer than ``min_width`` to the one

@@ -260,20 +260,37 @@ def sobol(factors: Sequence[Factor], model: Callable[[dict], object], n: int, *,
     equal-length arrays) and returns the outputs along the first axis (array or
     DataArray with dim ``case``). ``nested`` lists smaller N whose indices are
     also returned (from the first base points of the same sample), along a
-    dimension ``base_samples``: this is how stability under doubling is shown.
+    dimension ``base_samples``: this is how stability under doubling is shown
+    (their second-order indices are NaN: only the whole sample's are estimated).
     Returns ``(indices, outputs)``.
     """
     u = sobol_sample(factors, n, second_order=second_order, seed=seed)
     y = model(factor_cases(factors, u))
     sizes = sorted(set(int(m) for m in nested) | {int(n)})
-    parts = [sobol_indices(y, factors, n=m, second_order=second_order, **analyze) for m in sizes]
-    if len(parts) == 1:
-        return parts[0], y
+    full = sobol_indices(y, factors, n=sizes[-1], second_order=second_order, **analyze)
+    if len(sizes) == 1:
+        return full, y
+    parts = [_nested_indices(y, factors, m, second_order, full, **analyze) for m in sizes[:-1]] + [full]
     ds = xr.concat(parts, dim="base_samples", combine_attrs="drop_conflicts")
     ds = ds.assign_coords(base_samples=("base_samples", sizes,
                                         {"units": "1", "long_name": "Sobol base sample size N"}))
-    ds.attrs.update(base_samples=int(n), model_runs=int(u.shape[0]))
+    ds.attrs.update(base_samples=int(n), model_runs=int(u.shape[0]), second_order=int(second_order))
     return ds, y
+
+
+def _nested_indices(y, factors, n, second_order, full, dim="case", **analyze):
+    """First-order and total indices of the first ``n`` base points; S2 NaN (only the whole sample's are
+    estimated). From the sample's first-order rows (A, AB_i, B: the BA_i rows serve S2 alone), which
+    costs a quarter of an analysis with S2."""
+    if not second_order:
+        return sobol_indices(y, factors, n=n, second_order=False, dim=dim, **analyze)
+    k = len(factors)
+    rows = _rows_per_point(k, True)
+    keep = (np.arange(n)[:, None] * rows + np.r_[np.arange(k + 1), rows - 1]).ravel()
+    y = y if isinstance(y, xr.DataArray) else xr.DataArray(np.asarray(y, float), dims=[dim] + [
+        f"dim_{i}" for i in range(np.ndim(y) - 1)])
+    out = sobol_indices(y.isel({dim: keep}), factors, n=n, second_order=False, dim=dim, **analyze)
+    return out.assign({key: full[key] * np.nan for key in ("S2", "S2_conf")})
 
 
 def design_sobol(track: Track = NOMINAL_TRACK, wheel: Wheel = NOMINAL_WHEEL, *, speed_kmh=(80.0, 140.0, 250.0),
