@@ -253,3 +253,24 @@ def test_random_irregularity_runs_differ_by_seed_and_carry_the_profile_rms():
     change = ds.energy / ds.energy_smooth - 1
     assert np.all(np.isfinite(change)) and float(abs(change[0] - change[1])) > 1e-3  # the profiles differ
     assert np.all(ds.contact_force_min < WHEEL.wheel_load) and np.all(ds.contact_force_max > WHEEL.wheel_load)
+
+
+def test_studies_in_worker_processes_match_and_keep_warnings():
+    """The verification studies' time-domain runs in two processes give the same numbers as in one, and a
+    run's warning (a window too short to be periodic) reaches the caller from the worker."""
+    import warnings
+
+    from trackdeg import transient
+
+    coarse = dataclasses.replace(transient.CI_TRANSIENT, elements_per_bay=6, time_step=1.6e-4, run_in=0.01)
+    runs = {}
+    for workers in (1, 2):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            runs[workers] = transient.compare_domains(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, [140.0, 200.0],
+                                                      beams=("timoshenko",), numerics=coarse, workers=workers)
+        assert any("raise TransientNumerics.run_in" in str(w.message) for w in caught), workers
+    for name in ("energy_td", "pad_td", "contact_force_max_td", "periodicity_error"):
+        np.testing.assert_array_equal(runs[1][name], runs[2][name])
+    with pytest.raises(ValueError, match="workers"):
+        transient.compare_domains(td.NOMINAL_TRACK, td.NOMINAL_WHEEL, [140.0], numerics=coarse, workers=0)

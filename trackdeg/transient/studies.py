@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import multiprocessing
 import time
+import warnings
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +32,50 @@ as the Timoshenko shear kink passes the sleeper, whose spectrum decays slowly; w
 contact-force harmonics the pad dissipation is up to 3 % high (80 km/h), with 6000 Hz within 0.1 %."""
 
 
+def _map(function, arguments, workers: int):
+    """``[function(*a) for a in arguments]``, in ``workers`` processes when more than one.
+
+    The studies' time-domain runs are independent, a second or more each, so a pool of spawned
+    processes (the solver's compiled kernels come from numba's cache) pays for its start-up.
+    """
+    arguments = list(arguments)
+    if not isinstance(workers, int) or isinstance(workers, bool) or workers < 1:
+        raise ValueError(f"workers = {workers!r} must be an integer >= 1")
+    if workers == 1 or len(arguments) < 2:
+        return [function(*a) for a in arguments]
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(min(workers, len(arguments)), mp_context=context) as pool:
+        return list(pool.map(function, *zip(*arguments)))
+
+
+def _td(track, wheel, speed, beam, numerics):
+    """E_b/c_b, pad dissipation, contact-force extremes, CPU time, time step and periodicity error of one
+    time-domain run, and its warnings as (message, category) pairs (a worker process cannot show them)."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        s = solve_transient(track, wheel, speed, beam=beam, numerics=numerics)
+    f = s.contact_force[s.window]
+    a, b = s.window_halves
+    return (s.energy_per_unit_damping, s.window_pad, f.min(), f.max(), s.cpu_time, s.time[1],
+            abs(a - b) / abs(a + b) * 2), [(str(w.message), w.category) for w in caught]
+
+
+def _fd_td(track, wheel, speed, beam, numerics):
+    """:func:`_fd` and :func:`_td` of one case."""
+    return _fd(track, wheel, speed, beam), *_td(track, wheel, speed, beam, numerics)
+
+
+def _td_runs(cases, workers, with_fd=False):
+    """:func:`_td` of each case (arguments), the runs' warnings shown here; an array, a row per case.
+    ``with_fd``: also :func:`_fd` of each, in the same process, returned first as a second array."""
+    runs = _map(_fd_td if with_fd else _td, cases, workers)
+    for *_, caught in runs:
+        for message, category in caught:
+            warnings.warn(message, category, stacklevel=3)
+    td = np.array([run[-2] for run in runs])
+    return (np.array([run[0] for run in runs]), td) if with_fd else td
+
+
 def _fd(track, wheel, speed, beam):
     t0 = time.process_time()
     sol = solve(track, wheel, speed, beam=beam)
@@ -40,28 +87,22 @@ def _fd(track, wheel, speed, beam):
 
 
 def compare_domains(track: Track, wheel: Wheel, speeds_kmh, *, beams=("timoshenko", "euler"),
-                    ballast_stiffness=(None,), numerics: TransientNumerics = CI_TRANSIENT) -> xr.Dataset:
+                    ballast_stiffness=(None,), numerics: TransientNumerics = CI_TRANSIENT,
+                    workers: int = 1) -> xr.Dataset:
     """Frequency- against time-domain E_b/c_b, contact-force range and CPU time per case.
 
-    Dims: beam, ballast_stiffness (N/m; None keeps the track's), speed_kmh.
+    Dims: beam, ballast_stiffness (N/m; None keeps the track's), speed_kmh. ``workers``: processes
+    for the time-domain runs (CPU times are each run's own).
     """
     kbs = [track.ballast_stiffness if k is None else float(k) for k in ballast_stiffness]
     shape = (len(beams), len(kbs), len(speeds_kmh))
-    out = {k: np.empty(shape) for k in ("e_fd", "e_td", "pad_fd", "pad_td", "fmin_fd", "fmax_fd",
-                                        "fmin_td", "fmax_td", "cpu_fd", "cpu_td", "halves")}
-    for i, beam in enumerate(beams):
-        for j, kb in enumerate(kbs):
-            tr, wh = with_parameters(track, wheel, ballast_stiffness=kb)
-            for k, kmh in enumerate(speeds_kmh):
-                idx = (i, j, k)
-                (out["e_fd"][idx], out["pad_fd"][idx], out["fmin_fd"][idx], out["fmax_fd"][idx],
-                 out["cpu_fd"][idx]) = _fd(tr, wh, kmh / 3.6, beam)
-                s = solve_transient(tr, wh, kmh / 3.6, beam=beam, numerics=numerics)
-                f = s.contact_force[s.window]
-                out["e_td"][idx], out["pad_td"][idx] = s.energy_per_unit_damping, s.window_pad
-                out["fmin_td"][idx], out["fmax_td"][idx], out["cpu_td"][idx] = f.min(), f.max(), s.cpu_time
-                a, b = s.window_halves
-                out["halves"][idx] = abs(a - b) / abs(a + b) * 2
+    cases = [(with_parameters(track, wheel, ballast_stiffness=kb), kmh / 3.6, beam)
+             for beam in beams for kb in kbs for kmh in speeds_kmh]
+    runs = _td_runs([(*tw, v, beam, numerics) for tw, v, beam in cases], workers, with_fd=True)
+    fd, td = (a.reshape(*shape, -1) for a in runs)
+    out = {"e_fd": fd[..., 0], "pad_fd": fd[..., 1], "fmin_fd": fd[..., 2], "fmax_fd": fd[..., 3],
+           "cpu_fd": fd[..., 4], "e_td": td[..., 0], "pad_td": td[..., 1], "fmin_td": td[..., 2],
+           "fmax_td": td[..., 3], "cpu_td": td[..., 4], "halves": td[..., 6]}
     dims = ("beam", "ballast_stiffness", "speed_kmh")
     e = "energy per unit ballast damping per passage E_b/c_b"
     ds = xr.Dataset(
@@ -89,27 +130,24 @@ def compare_domains(track: Track, wheel: Wheel, speeds_kmh, *, beams=("timoshenk
 
 def convergence(track: Track, wheel: Wheel, speed_kmh: float, *, elements_per_bay=(3, 6, 12, 24),
                 time_steps=(1.6e-4, 8e-5, 4e-5, 2e-5), contact_paths=("spread", "point"),
-                numerics: TransientNumerics = CI_TRANSIENT, beam: str = "timoshenko") -> xr.Dataset:
+                numerics: TransientNumerics = CI_TRANSIENT, beam: str = "timoshenko",
+                workers: int = 1) -> xr.Dataset:
     """E_b/c_b, pad dissipation and contact-force extremes against element size and against time step.
 
     For each contact path; the element study keeps ``numerics.time_step``, the
     time-step study keeps ``numerics.elements_per_bay`` (the step used is at
     most h / (v ``numerics.min_steps_per_element``)). The frequency-domain
     references (pad dissipation with :data:`PAD_FD_NUMERICS`) are included.
+    ``workers``: processes for the time-domain runs.
     """
-    done = {}
-
-    def run(nm):  # the two studies share their (elements_per_bay, time_step) case
-        if nm not in done:
-            s = solve_transient(track, wheel, speed_kmh / 3.6, beam=beam, numerics=nm)
-            f = s.contact_force[s.window]
-            done[nm] = s.energy_per_unit_damping, s.window_pad, f.min(), f.max(), s.cpu_time, s.time[1]
-        return done[nm]
-
-    by_h = np.array([[run(dataclasses.replace(numerics, elements_per_bay=int(n), contact_path=c))
-                      for n in elements_per_bay] for c in contact_paths])
-    by_dt = np.array([[run(dataclasses.replace(numerics, time_step=float(d), contact_path=c))
-                       for d in time_steps] for c in contact_paths])
+    by_h = [[dataclasses.replace(numerics, elements_per_bay=int(n), contact_path=c) for n in elements_per_bay]
+            for c in contact_paths]
+    by_dt = [[dataclasses.replace(numerics, time_step=float(d), contact_path=c) for d in time_steps]
+             for c in contact_paths]
+    unique = list(dict.fromkeys(nm for grid in (by_h, by_dt) for row in grid for nm in row))  # shared cases once
+    unique.sort(key=lambda nm: -nm.elements_per_bay / nm.time_step)  # the costliest first: the workers finish together
+    done = dict(zip(unique, _td_runs([(track, wheel, speed_kmh / 3.6, beam, nm) for nm in unique], workers)))
+    by_h, by_dt = (np.array([[done[nm][:6] for nm in row] for row in grid]) for grid in (by_h, by_dt))
     data = {}
     for tag, dim, arr in (("h", "elements_per_bay", by_h), ("dt", "time_step", by_dt)):
         for col, (name, units, long_name) in enumerate((
