@@ -161,6 +161,13 @@ def sobol_sample(factors: Sequence[Factor], n: int, *, second_order: bool = True
     return salib_sobol.sample(_problem(factors), int(n), calc_second_order=second_order, seed=seed)
 
 
+def _outputs(y, dim):
+    """Model outputs as a DataArray along ``dim`` (an array's further axes named dim_0, dim_1, ...)."""
+    if isinstance(y, xr.DataArray):
+        return y
+    return xr.DataArray(np.asarray(y, float), dims=[dim] + [f"dim_{i}" for i in range(np.ndim(y) - 1)])
+
+
 def _rows_per_point(k, second_order):
     return 2 * k + 2 if second_order else k + 2
 
@@ -199,8 +206,7 @@ def sobol_indices(y, factors: Sequence[Factor], *, n: int | None = None, second_
 
     k = len(factors)
     rows = _rows_per_point(k, second_order)
-    if not isinstance(y, xr.DataArray):
-        y = xr.DataArray(np.asarray(y, float), dims=[dim] + [f"dim_{i}" for i in range(np.ndim(y) - 1)])
+    y = _outputs(y, dim)
     total = y.sizes[dim]
     if total % rows:
         raise ValueError(f"{total} outputs along {dim!r} is not a multiple of {rows} = "
@@ -287,9 +293,7 @@ def _nested_indices(y, factors, n, second_order, full, dim="case", **analyze):
     k = len(factors)
     rows = _rows_per_point(k, True)
     keep = (np.arange(n)[:, None] * rows + np.r_[np.arange(k + 1), rows - 1]).ravel()
-    y = y if isinstance(y, xr.DataArray) else xr.DataArray(np.asarray(y, float), dims=[dim] + [
-        f"dim_{i}" for i in range(np.ndim(y) - 1)])
-    out = sobol_indices(y.isel({dim: keep}), factors, n=n, second_order=False, dim=dim, **analyze)
+    out = sobol_indices(_outputs(y, dim).isel({dim: keep}), factors, n=n, second_order=False, dim=dim, **analyze)
     return out.assign({key: full[key] * np.nan for key in ("S2", "S2_conf")})
 
 

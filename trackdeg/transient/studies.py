@@ -61,19 +61,19 @@ def _td(track, wheel, speed, beam, numerics):
 
 
 def _fd_td(track, wheel, speed, beam, numerics):
-    """:func:`_fd` and :func:`_td` of one case."""
-    return _fd(track, wheel, speed, beam), *_td(track, wheel, speed, beam, numerics)
+    """:func:`_fd` then :func:`_td` of one case, as one row of values, and the run's warnings."""
+    values, caught = _td(track, wheel, speed, beam, numerics)
+    return (*_fd(track, wheel, speed, beam), *values), caught
 
 
-def _td_runs(cases, workers, with_fd=False):
-    """:func:`_td` of each case (arguments), the runs' warnings shown here; an array, a row per case.
-    ``with_fd``: also :func:`_fd` of each, in the same process, returned first as a second array."""
-    runs = _map(_fd_td if with_fd else _td, cases, workers)
-    for *_, caught in runs:
+def _runs(function, cases, workers):
+    """``function`` (:func:`_td` or :func:`_fd_td`) of each case (arguments), the runs' warnings shown
+    here; an array, a row of values per case."""
+    runs = _map(function, cases, workers)
+    for _, caught in runs:
         for message, category in caught:
             warnings.warn(message, category, stacklevel=3)
-    td = np.array([run[-2] for run in runs])
-    return (np.array([run[0] for run in runs]), td) if with_fd else td
+    return np.array([values for values, _ in runs])
 
 
 def _fd(track, wheel, speed, beam):
@@ -98,8 +98,8 @@ def compare_domains(track: Track, wheel: Wheel, speeds_kmh, *, beams=("timoshenk
     shape = (len(beams), len(kbs), len(speeds_kmh))
     cases = [(with_parameters(track, wheel, ballast_stiffness=kb), kmh / 3.6, beam)
              for beam in beams for kb in kbs for kmh in speeds_kmh]
-    runs = _td_runs([(*tw, v, beam, numerics) for tw, v, beam in cases], workers, with_fd=True)
-    fd, td = (a.reshape(*shape, -1) for a in runs)
+    runs = _runs(_fd_td, [(*tw, v, beam, numerics) for tw, v, beam in cases], workers).reshape(*shape, -1)
+    fd, td = runs[..., :5], runs[..., 5:]  # the five values of _fd, then those of _td
     out = {"e_fd": fd[..., 0], "pad_fd": fd[..., 1], "fmin_fd": fd[..., 2], "fmax_fd": fd[..., 3],
            "cpu_fd": fd[..., 4], "e_td": td[..., 0], "pad_td": td[..., 1], "fmin_td": td[..., 2],
            "fmax_td": td[..., 3], "cpu_td": td[..., 4], "halves": td[..., 6]}
@@ -146,7 +146,7 @@ def convergence(track: Track, wheel: Wheel, speed_kmh: float, *, elements_per_ba
              for c in contact_paths]
     unique = list(dict.fromkeys(nm for grid in (by_h, by_dt) for row in grid for nm in row))  # shared cases once
     unique.sort(key=lambda nm: -nm.elements_per_bay / nm.time_step)  # the costliest first: the workers finish together
-    done = dict(zip(unique, _td_runs([(track, wheel, speed_kmh / 3.6, beam, nm) for nm in unique], workers)))
+    done = dict(zip(unique, _runs(_td, [(track, wheel, speed_kmh / 3.6, beam, nm) for nm in unique], workers)))
     by_h, by_dt = (np.array([[done[nm][:6] for nm in row] for row in grid]) for grid in (by_h, by_dt))
     data = {}
     for tag, dim, arr in (("h", "elements_per_bay", by_h), ("dt", "time_step", by_dt)):
